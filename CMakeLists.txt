@@ -1,0 +1,35 @@
+cmake_minimum_required(VERSION 3.25)
+project(Granary VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(GRANARY_BUILD_TESTS "Build the tests" ON)
+option(GRANARY_BUILD_BENCH "Build the benchmarks" ON)
+option(GRANARY_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(GranaryWarnings)
+include(GranaryDependencies)
+
+if(GRANARY_SANITIZE)
+    add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+    add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_subdirectory(core)
+add_subdirectory(formats)
+add_subdirectory(converters)
+add_subdirectory(filters)
+add_subdirectory(backends)
+add_subdirectory(tools)
+
+if(GRANARY_BUILD_TESTS)
+    enable_testing()
+    add_subdirectory(tests)
+endif()
+if(GRANARY_BUILD_BENCH)
+    add_subdirectory(bench)
+endif()

@@ -1,0 +1,1 @@
+# Embree reference backend: issue 5. Nothing is built here yet.

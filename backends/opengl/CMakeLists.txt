@@ -1,0 +1,1 @@
+# OpenGL impostor backend: issue 6. Nothing is built here yet.

@@ -1,0 +1,77 @@
+#include "core/atomic_directory.h"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include "core/error.h"
+
+namespace fs = std::filesystem;
+
+namespace granary {
+namespace {
+fs::path sibling(const fs::path& target, const char* tag) {
+    return target.parent_path() /
+           fmt::format(".{}.{}-{}", target.filename().string(), tag, ::getpid());
+}
+}  // namespace
+
+StagedDirectory::StagedDirectory(fs::path target, bool replace)
+    : target_(std::move(target)), replace_(replace) {
+    if (target_.filename().empty()) {
+        target_ = target_.parent_path();
+    }
+    if (fs::exists(target_) && !replace_) {
+        throw ValueError(fmt::format(
+            "output folder '{}' already exists (pass --force to replace it)", target_.string()));
+    }
+    if (!target_.parent_path().empty()) {
+        std::error_code ec;
+        fs::create_directories(target_.parent_path(), ec);
+        if (ec) {
+            throw IoError(fmt::format("cannot create folder '{}': {}",
+                                      target_.parent_path().string(), ec.message()));
+        }
+    }
+    staging_ = sibling(target_, "partial");
+    std::error_code ec;
+    fs::remove_all(staging_, ec);
+    if (!fs::create_directory(staging_, ec) || ec) {
+        throw IoError(fmt::format("cannot create staging folder '{}': {}", staging_.string(),
+                                  ec ? ec.message() : "already exists"));
+    }
+}
+
+StagedDirectory::~StagedDirectory() {
+    if (!committed_) {
+        std::error_code ec;
+        fs::remove_all(staging_, ec);
+    }
+}
+
+void StagedDirectory::commit() {
+    std::error_code ec;
+    fs::path old;
+    if (fs::exists(target_)) {
+        if (!replace_) {
+            throw ValueError(
+                fmt::format("output folder '{}' appeared while writing", target_.string()));
+        }
+        old = sibling(target_, "old");
+        fs::rename(target_, old, ec);
+        if (ec) {
+            throw IoError(fmt::format("cannot move old '{}' aside: {}", target_.string(),
+                                      ec.message()));
+        }
+    }
+    fs::rename(staging_, target_, ec);
+    if (ec) {
+        throw IoError(fmt::format("cannot rename '{}' to '{}': {}", staging_.string(),
+                                  target_.string(), ec.message()));
+    }
+    committed_ = true;
+    if (!old.empty()) {
+        fs::remove_all(old, ec);
+    }
+}
+
+}  // namespace granary

@@ -1,0 +1,1 @@
+# Pathlines, cut planes, continuum filters arrive with later issues; nothing is built here yet.

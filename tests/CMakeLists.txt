@@ -1,0 +1,44 @@
+find_package(GTest CONFIG REQUIRED)
+include(GoogleTest)
+
+# granary_add_test(<name> LABELS <labels...> SOURCES <files...> LIBS <targets...>)
+# Label "unit" marks tests that also run under the asan preset in CI.
+function(granary_add_test name)
+    cmake_parse_arguments(T "" "" "LABELS;SOURCES;LIBS" ${ARGN})
+    add_executable(${name} ${T_SOURCES})
+    target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main GTest::gmock)
+    granary_target_warnings(${name})
+    gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
+endfunction()
+
+granary_add_test(core_test LABELS unit
+    SOURCES core/error_test.cpp core/atomic_directory_test.cpp
+    LIBS granary_core)
+granary_add_test(ensight_writer_test LABELS unit
+    SOURCES formats/ensight_writer_test.cpp formats/byte_reader.cpp
+    LIBS granary_formats)
+granary_add_test(ribbon_blender_test LABELS unit
+    SOURCES generate/ribbon_blender_test.cpp generate/kinematics_checks.cpp
+    LIBS granary_generate)
+granary_add_test(conveyor_test LABELS unit
+    SOURCES generate/conveyor_test.cpp generate/kinematics_checks.cpp
+    LIBS granary_generate)
+granary_add_test(spouted_bed_test LABELS unit
+    SOURCES generate/spouted_bed_test.cpp generate/kinematics_checks.cpp
+    LIBS granary_generate)
+granary_add_test(run_writer_test LABELS unit
+    SOURCES generate/run_writer_test.cpp formats/byte_reader.cpp
+    LIBS granary_generate)
+
+# VTK's own EnSight reader as the independent truth for what we write.
+find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel CommonExecutionModel IOEnSight)
+granary_add_test(vtk_reads_generated_test LABELS vtk
+    SOURCES generate/vtk_reads_generated_test.cpp
+    LIBS granary_generate VTK::CommonCore VTK::CommonDataModel VTK::IOEnSight)
+vtk_module_autoinit(TARGETS vtk_reads_generated_test MODULES ${VTK_LIBRARIES})
+
+# The real binary, run as a user would.
+add_test(NAME cli.bad_arguments COMMAND ${CMAKE_COMMAND}
+    -DGRANARY=$<TARGET_FILE:granary> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/cli_test.cmake)
+set_tests_properties(cli.bad_arguments PROPERTIES LABELS "unit;cli")

@@ -1,0 +1,2 @@
+add_subdirectory(generate)
+add_subdirectory(granary)

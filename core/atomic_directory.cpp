@@ -59,8 +59,8 @@ void StagedDirectory::commit() {
         old = sibling(target_, "old");
         fs::rename(target_, old, ec);
         if (ec) {
-            throw IoError(fmt::format("cannot move old '{}' aside: {}", target_.string(),
-                                      ec.message()));
+            throw IoError(
+                fmt::format("cannot move old '{}' aside: {}", target_.string(), ec.message()));
         }
     }
     fs::rename(staging_, target_, ec);

@@ -8,7 +8,7 @@ namespace granary {
 
 /// A staging folder beside `target`; commit() renames it to `target`, else it is removed.
 class StagedDirectory {
-public:
+  public:
     /// Throws ValueError if `target` exists and `replace` is false.
     StagedDirectory(std::filesystem::path target, bool replace);
     ~StagedDirectory();
@@ -21,7 +21,7 @@ public:
     /// Moves the staging folder to the target name (replacing an old one if allowed).
     void commit();
 
-private:
+  private:
     std::filesystem::path target_;
     std::filesystem::path staging_;
     bool replace_;

@@ -12,7 +12,7 @@ namespace granary {
 
 /// Base of every Granary exception: a message plus context gathered as it rises.
 class Error : public std::runtime_error {
-public:
+  public:
     explicit Error(const std::string& what);
 
     /// Adds an outer context line ("writing step 12 of blender.case").
@@ -21,26 +21,26 @@ public:
     [[nodiscard]] std::string full_message() const;
     [[nodiscard]] const std::vector<std::string>& context() const { return context_; }
 
-private:
+  private:
     std::vector<std::string> context_;
 };
 
 /// A file could not be opened, read, written or renamed.
 class IoError : public Error {
-public:
+  public:
     using Error::Error;
 };
 
 /// A file's contents do not follow its format; says where (file, line or byte offset).
 class FormatError : public Error {
-public:
+  public:
     FormatError(const std::string& file, std::optional<std::uint64_t> line,
                 std::optional<std::uint64_t> byte_offset, const std::string& what);
 };
 
 /// A value given by a caller or user is out of range or inconsistent.
 class ValueError : public Error {
-public:
+  public:
     using Error::Error;
 };
 

@@ -15,7 +15,9 @@ ProgressBar::ProgressBar(std::string label, std::uint64_t total, bool enabled)
       start_(std::chrono::steady_clock::now()),
       last_draw_(start_) {}
 
-ProgressBar::~ProgressBar() { finish(); }
+ProgressBar::~ProgressBar() {
+    finish();
+}
 
 void ProgressBar::advance(std::uint64_t units) {
     done_ = std::min(total_, done_ + units);
@@ -48,8 +50,8 @@ void ProgressBar::draw(bool final) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     const double remaining = fraction > 0.0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
     const std::string bar = std::string(filled, '#') + std::string(kWidth - filled, '.');
-    const std::string tail = final ? fmt::format("{:.1f} s", elapsed)
-                                   : fmt::format("{:.1f} s left", remaining);
+    const std::string tail =
+        final ? fmt::format("{:.1f} s", elapsed) : fmt::format("{:.1f} s left", remaining);
     fmt::print(stderr, "\r{} [{}] {}/{} {:3.0f}% {}   ", label_, bar, done_, total_,
                fraction * 100.0, tail);
     std::fflush(stderr);

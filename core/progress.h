@@ -10,7 +10,7 @@ namespace granary {
 
 /// Counts units of work and redraws a one-line bar at most ten times a second.
 class ProgressBar {
-public:
+  public:
     ProgressBar(std::string label, std::uint64_t total, bool enabled = true);
     ~ProgressBar();
     ProgressBar(const ProgressBar&) = delete;
@@ -21,7 +21,7 @@ public:
     /// Draws the final state and ends the line (also done by the destructor).
     void finish();
 
-private:
+  private:
     void draw(bool final);
 
     std::string label_;

@@ -31,14 +31,16 @@ granary_add_test(run_writer_test LABELS unit
     LIBS granary_generate)
 
 # VTK's own EnSight reader as the independent truth for what we write.
+option(GRANARY_BUILD_VTK_TESTS "Build the tests that read our files with VTK" ON)
+if(GRANARY_BUILD_VTK_TESTS)
 find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel CommonExecutionModel IOEnSight)
 granary_add_test(vtk_reads_generated_test LABELS vtk
     SOURCES generate/vtk_reads_generated_test.cpp
     LIBS granary_generate VTK::CommonCore VTK::CommonDataModel VTK::IOEnSight)
 vtk_module_autoinit(TARGETS vtk_reads_generated_test MODULES ${VTK_LIBRARIES})
+endif()
 
 # The real binary, run as a user would.
-add_test(NAME cli.bad_arguments COMMAND ${CMAKE_COMMAND}
-    -DGRANARY=$<TARGET_FILE:granary> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/cli_test.cmake)
-set_tests_properties(cli.bad_arguments PROPERTIES LABELS "unit;cli")
+add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/cli_test.sh
+    $<TARGET_FILE:granary> ${CMAKE_CURRENT_BINARY_DIR}/cli-work)
+set_tests_properties(cli PROPERTIES LABELS "unit;cli" TIMEOUT 300)

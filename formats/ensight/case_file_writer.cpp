@@ -12,13 +12,16 @@ namespace {
 
 void check_token(const std::string& what, const std::string& text) {
     if (text.empty() || text.find_first_of(" \t\r\n\"#") != std::string::npos) {
-        throw ValueError(fmt::format("case file {} '{}' must be one token without blanks, "
-                                     "quotes or '#'",
-                                     what, text));
+        throw ValueError(
+            fmt::format("case file {} '{}' must be one token without blanks, "
+                        "quotes or '#'",
+                        what, text));
     }
 }
 
-std::string time_prefix(bool transient) { return transient ? "1 " : ""; }
+std::string time_prefix(bool transient) {
+    return transient ? "1 " : "";
+}
 
 }  // namespace
 
@@ -31,9 +34,10 @@ std::string step_file_name(const std::string& pattern, int number) {
     const auto width = (last == std::string::npos ? pattern.size() : last) - first;
     auto digits = fmt::format("{:0{}d}", number, width);
     if (digits.size() > width) {
-        throw ValueError(fmt::format("step number {} does not fit the {} wildcard characters of "
-                                     "'{}'",
-                                     number, width, pattern));
+        throw ValueError(
+            fmt::format("step number {} does not fit the {} wildcard characters of "
+                        "'{}'",
+                        number, width, pattern));
     }
     return pattern.substr(0, first) + digits + pattern.substr(first + width);
 }

@@ -29,13 +29,19 @@ constexpr std::array<TypeInfo, 15> kTypes{{
     {ElementType::hexa20, "hexa20", 20},
 }};
 
-const TypeInfo& info(ElementType type) { return kTypes[static_cast<std::size_t>(type)]; }
+const TypeInfo& info(ElementType type) {
+    return kTypes[static_cast<std::size_t>(type)];
+}
 
 }  // namespace
 
-std::string_view keyword(ElementType type) { return info(type).keyword; }
+std::string_view keyword(ElementType type) {
+    return info(type).keyword;
+}
 
-int nodes_per_element(ElementType type) { return info(type).nodes; }
+int nodes_per_element(ElementType type) {
+    return info(type).nodes;
+}
 
 std::optional<ElementType> element_type_from_keyword(std::string_view word) {
     for (const auto& t : kTypes) {

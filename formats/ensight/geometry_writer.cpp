@@ -11,10 +11,14 @@
 namespace granary::ensight {
 namespace {
 
-const char* id_word(IdMode mode) { return mode == IdMode::given ? "given" : "off"; }
+const char* id_word(IdMode mode) {
+    return mode == IdMode::given ? "given" : "off";
+}
 
 // EnSight 6 ASCII uses %8d integers, Gold %10d; measured files use %8d in both.
-int int_width(Dialect dialect) { return dialect == Dialect::ensight6 ? 8 : 10; }
+int int_width(Dialect dialect) {
+    return dialect == Dialect::ensight6 ? 8 : 10;
+}
 
 std::string_view binary_banner(Encoding encoding) {
     return encoding == Encoding::fortran_binary ? "Fortran Binary" : "C Binary";

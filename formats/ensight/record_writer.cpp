@@ -18,8 +18,8 @@ namespace granary::ensight {
 OutputFile::OutputFile(std::filesystem::path path) : path_(std::move(path)) {
     file_ = std::fopen(path_.c_str(), "wb");
     if (file_ == nullptr) {
-        throw IoError(fmt::format("cannot open '{}' for writing: {}", path_.string(),
-                                  std::strerror(errno)));
+        throw IoError(
+            fmt::format("cannot open '{}' for writing: {}", path_.string(), std::strerror(errno)));
     }
     std::setvbuf(file_, nullptr, _IOFBF, 1 << 20);
 }
@@ -68,9 +68,9 @@ void RecordWriter::begin_record(std::uint64_t bytes) {
         return;
     }
     if (bytes > static_cast<std::uint64_t>(std::numeric_limits<std::int32_t>::max())) {
-        throw ValueError(fmt::format(
-            "a Fortran record of {} bytes does not fit a 4-byte record marker in '{}'", bytes,
-            out_.path().string()));
+        throw ValueError(
+            fmt::format("a Fortran record of {} bytes does not fit a 4-byte record marker in '{}'",
+                        bytes, out_.path().string()));
     }
     const auto marker = static_cast<std::int32_t>(bytes);
     raw_values(std::span<const std::int32_t>(&marker, 1));
@@ -114,7 +114,9 @@ void RecordWriter::string80(std::string_view text) {
     end_record(80);
 }
 
-void RecordWriter::int32(std::int32_t value) { int32s(std::span<const std::int32_t>(&value, 1)); }
+void RecordWriter::int32(std::int32_t value) {
+    int32s(std::span<const std::int32_t>(&value, 1));
+}
 
 void RecordWriter::int32s(std::span<const std::int32_t> values) {
     begin_record(values.size_bytes());
@@ -128,7 +130,9 @@ void RecordWriter::float32s(std::span<const float> values) {
     end_record(values.size_bytes());
 }
 
-AsciiWriter::AsciiWriter(OutputFile& out) : out_(out) { buffer_.reserve(1 << 20); }
+AsciiWriter::AsciiWriter(OutputFile& out) : out_(out) {
+    buffer_.reserve(1 << 20);
+}
 
 AsciiWriter::~AsciiWriter() = default;
 

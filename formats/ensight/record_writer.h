@@ -16,7 +16,7 @@ namespace granary::ensight {
 
 /// A file opened for writing whose every failure throws IoError naming the file.
 class OutputFile {
-public:
+  public:
     explicit OutputFile(std::filesystem::path path);
     ~OutputFile();
     OutputFile(const OutputFile&) = delete;
@@ -28,7 +28,7 @@ public:
     [[nodiscard]] const std::filesystem::path& path() const { return path_; }
     [[nodiscard]] std::uint64_t bytes_written() const { return bytes_; }
 
-private:
+  private:
     std::filesystem::path path_;
     std::FILE* file_ = nullptr;
     std::uint64_t bytes_ = 0;
@@ -36,7 +36,7 @@ private:
 
 /// Writes binary EnSight items; each call is one Fortran record when the encoding is Fortran.
 class RecordWriter {
-public:
+  public:
     RecordWriter(OutputFile& out, Encoding encoding, ByteOrder order);
 
     /// An 80-byte string, NUL padded; longer text is an error.
@@ -45,7 +45,7 @@ public:
     void int32s(std::span<const std::int32_t> values);
     void float32s(std::span<const float> values);
 
-private:
+  private:
     void begin_record(std::uint64_t bytes);
     void end_record(std::uint64_t bytes);
     template <typename T>
@@ -58,7 +58,7 @@ private:
 
 /// Buffers fixed-width ASCII fields and writes them to an OutputFile in large pieces.
 class AsciiWriter {
-public:
+  public:
     explicit AsciiWriter(OutputFile& out);
     ~AsciiWriter();
     AsciiWriter(const AsciiWriter&) = delete;
@@ -74,7 +74,7 @@ public:
     /// Writes what is buffered.
     void flush();
 
-private:
+  private:
     OutputFile& out_;
     std::string buffer_;
 };

@@ -49,16 +49,14 @@ void write_node_variable(const std::filesystem::path& path, std::span<const Part
                          const WriteOptions& options, std::string_view description) {
     check_components(components);
     if (values.size() != parts.size()) {
-        throw ValueError(
-            fmt::format("node variable: values for {} parts, model has {}", values.size(),
-                        parts.size()));
+        throw ValueError(fmt::format("node variable: values for {} parts, model has {}",
+                                     values.size(), parts.size()));
     }
     const auto nc = static_cast<std::size_t>(components);
     for (std::size_t i = 0; i < parts.size(); ++i) {
         if (values[i].size() != parts[i].node_count() * nc) {
             throw ValueError(fmt::format("node variable: part {} has {} nodes but {} values",
-                                         parts[i].number, parts[i].node_count(),
-                                         values[i].size()));
+                                         parts[i].number, parts[i].node_count(), values[i].size()));
         }
     }
     OutputFile file(path);

@@ -14,12 +14,12 @@ namespace granary::generate {
 namespace {
 
 class RibbonBlenderTest : public ::testing::Test {
-protected:
+  protected:
     static void SetUpTestSuite() { blender_ = new RibbonBlender(CaseParameters{}); }
     static void TearDownTestSuite() { delete blender_; }
     static const RibbonBlender& blender() { return *blender_; }
 
-private:
+  private:
     static RibbonBlender* blender_;
 };
 RibbonBlender* RibbonBlenderTest::blender_ = nullptr;

@@ -49,7 +49,7 @@ struct NodeVectorField {
 
 /// An analytic DEM run.
 class DemCase {
-public:
+  public:
     virtual ~DemCase() = default;
     /// The case name used on the command line ("ribbon-blender").
     [[nodiscard]] virtual std::string_view name() const = 0;

@@ -145,9 +145,8 @@ RibbonBlender::RibbonBlender(const CaseParameters& parameters) {
         }
         // Ids rise with height, as a solver that fills the trough from the bottom would number
         // them.
-        std::stable_sort(sites_.begin(), sites_.end(), [](const Site& a, const Site& b) {
-            return a.position.z < b.position.z;
-        });
+        std::stable_sort(sites_.begin(), sites_.end(),
+                         [](const Site& a, const Site& b) { return a.position.z < b.position.z; });
         free_surface_ = height;
         core_z_ = core.z;
         core_radius_ = core.radius;

@@ -11,25 +11,25 @@ namespace granary::generate {
 
 /// Fixed dimensions and rates of the ribbon blender (SI units).
 struct RibbonBlenderGeometry {
-    double length = 0.5;             ///< trough length along x
-    double radius = 0.15;            ///< trough half-width = radius of its round bottom
-    double wall_height = 0.15;       ///< height of the side walls above the axis (z = 0)
-    double particle_radius = 0.003;  ///< 6 mm spheres
-    double lattice_spacing = 0.0066; ///< FCC nearest-neighbour distance, 1.1 diameters
-    double wall_gap = 0.0005;        ///< clearance between a sphere and the trough
-    double ribbon_width = 0.03;      ///< radial width of each ribbon
+    double length = 0.5;              ///< trough length along x
+    double radius = 0.15;             ///< trough half-width = radius of its round bottom
+    double wall_height = 0.15;        ///< height of the side walls above the axis (z = 0)
+    double particle_radius = 0.003;   ///< 6 mm spheres
+    double lattice_spacing = 0.0066;  ///< FCC nearest-neighbour distance, 1.1 diameters
+    double wall_gap = 0.0005;         ///< clearance between a sphere and the trough
+    double ribbon_width = 0.03;       ///< radial width of each ribbon
     double outer_ribbon_inner_radius = 0.11;
     double inner_ribbon_inner_radius = 0.05;
-    double ribbon_pitch = 0.25;          ///< axial advance per turn (outer +, inner −)
+    double ribbon_pitch = 0.25;                    ///< axial advance per turn (outer +, inner −)
     double ribbon_speed = 3.14159265358979323846;  ///< rad/s (30 rpm)
     double shaft_radius = 0.02;
-    double core_spin = 0.5;              ///< rad/s, rotation of the bed core
-    double axial_amplitude = 0.02;       ///< m, axial excursion of core and shell
-    double axial_period = 8.0;           ///< s
+    double core_spin = 0.5;         ///< rad/s, rotation of the bed core
+    double axial_amplitude = 0.02;  ///< m, axial excursion of core and shell
+    double axial_period = 8.0;      ///< s
 };
 
 class RibbonBlender final : public DemCase {
-public:
+  public:
     explicit RibbonBlender(const CaseParameters& parameters);
 
     [[nodiscard]] std::string_view name() const override { return "ribbon-blender"; }
@@ -48,7 +48,7 @@ public:
     /// Whether a sphere of the blender's radius centred at p lies inside the trough.
     [[nodiscard]] bool inside_trough(const glm::dvec3& p) const;
 
-private:
+  private:
     struct Site {
         glm::dvec3 position;  // at t = 0
         bool core;

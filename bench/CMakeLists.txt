@@ -1,0 +1,4 @@
+find_package(benchmark CONFIG REQUIRED)
+add_executable(granary_bench generate_bench.cpp)
+target_link_libraries(granary_bench PRIVATE granary_generate benchmark::benchmark)
+granary_target_warnings(granary_bench)

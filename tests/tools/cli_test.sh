@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# End-to-end tests of the real `granary` binary: help, clear errors with exit code 2 for bad
+# arguments, and no half-written output folder when generation fails or is killed.
+set -u
+granary=$1
+work=$2
+rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
+passed=0
+failed=0
+
+check() {  # check <name> <expected exit> <text expected in output> -- command...
+    local name=$1 want=$2 text=$3
+    shift 4
+    local out rc
+    out=$("$@" 2>&1)
+    rc=$?
+    if [[ $rc -eq $want && "$out" == *"$text"* ]]; then
+        passed=$((passed + 1))
+    else
+        failed=$((failed + 1))
+        printf 'FAIL %s: exit %s (wanted %s), output:\n%s\n' "$name" "$rc" "$want" "$out"
+    fi
+}
+
+expect() {  # expect <name> <condition...>
+    local name=$1
+    shift
+    if "$@"; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL $name"; fi
+}
+
+check help 0 "generate" -- "$granary" --help
+check generate-help 0 "--encoding" -- "$granary" generate --help
+check no-command 2 "" -- "$granary"
+check typo 2 "did you mean 'generate'" -- "$granary" genrate
+check unknown-case 2 "ribbon-blender" -- "$granary" generate blender out
+check bad-encoding 2 "utf8" -- "$granary" generate conveyor out --encoding utf8
+check bad-steps 2 "--steps" -- "$granary" generate conveyor out --steps 0
+check bad-dt 2 "--dt" -- "$granary" generate conveyor out --dt -1
+check too-many 2 "holds at most" -- "$granary" generate ribbon-blender out --particles 9000000
+expect nothing-written-on-error test ! -e out
+
+check small-run 0 '"steps": 3' -- "$granary" generate spouted-bed out --particles 2000 --steps 3 \
+    --format 6 --encoding fbinary --endian big --json
+expect case-file test -f out/spouted-bed.case
+check no-overwrite 2 "already exists" -- "$granary" generate spouted-bed out --steps 2
+expect old-kept test -f out/spouted-bed.00002.mgeo
+check force 0 "spouted-bed" -- "$granary" generate spouted-bed out --steps 2 --force --quiet
+expect replaced test ! -e out/spouted-bed.00002.mgeo
+
+# A kill in the middle of writing leaves no folder under the final name.
+"$granary" generate ribbon-blender killed --particles 20000 --steps 50000 --quiet >/dev/null 2>&1 &
+pid=$!
+sleep 2
+kill -9 "$pid" 2>/dev/null
+wait "$pid" 2>/dev/null
+expect killed-not-visible test ! -e killed
+expect staging-was-used bash -c 'ls -d .killed.partial-* >/dev/null 2>&1'
+
+echo "$passed passed, $failed failed"
+[[ $failed -eq 0 ]]

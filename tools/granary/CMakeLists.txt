@@ -1,0 +1,8 @@
+add_executable(granary
+    main.cpp
+    command_table.cpp
+    generate_command.cpp
+    demo_command.cpp
+)
+target_link_libraries(granary PRIVATE granary_generate granary_core CLI11::CLI11 nlohmann_json::nlohmann_json)
+granary_target_warnings(granary)

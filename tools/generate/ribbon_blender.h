@@ -3,7 +3,7 @@
 // stirred by two helical ribbons of opposite pitch turning at 30 rpm. The bed circulates as two
 // rigid bodies separated by a one-diameter gap, so no two spheres ever overlap: a core that
 // rotates about its own axis and drifts one way, a shell along the wall that drifts the other
-// way. docs/generate.md gives the model.
+// way. docs/cases/ribbon-blender.md gives the model.
 
 #include "tools/generate/dem_case.h"
 

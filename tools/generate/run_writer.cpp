@@ -135,6 +135,8 @@ RunSummary write_run(const DemCase& c, const fs::path& out_dir, const RunOptions
     };
 
     std::vector<Surface> surfaces;
+    std::vector<Surface> first_surfaces;
+    std::vector<bool> part_moves;
     std::vector<ensight::Part> parts;
     ProgressBar bar("generate " + base, static_cast<std::uint64_t>(o.steps), o.progress);
     for (int step = 0; step < o.steps; ++step) {
@@ -143,6 +145,13 @@ RunSummary write_run(const DemCase& c, const fs::path& out_dir, const RunOptions
             if (step == 0 || moving) {
                 surfaces = c.surfaces(t);
                 parts = to_parts(surfaces);
+                if (step == 0) {
+                    first_surfaces = surfaces;
+                    part_moves.assign(surfaces.size(), false);
+                }
+                for (std::size_t i = 0; i < surfaces.size(); ++i) {
+                    part_moves[i] = part_moves[i] || surfaces[i].nodes != first_surfaces[i].nodes;
+                }
                 const auto name = ensight::step_file_name(geometry_file, step);
                 ensight::write_geometry(out_dir / name, parts, o.write, description);
             }
@@ -193,9 +202,9 @@ RunSummary write_run(const DemCase& c, const fs::path& out_dir, const RunOptions
     ensight::write_case_file(out_dir / summary.case_file, case_file);
 
     for (std::size_t i = 0; i < parts.size(); ++i) {
-        summary.parts.push_back({parts[i].number, parts[i].name,
-                                 std::string(ensight::keyword(surfaces[i].type)),
-                                 surfaces[i].nodes.size(), surfaces[i].element_count(), moving});
+        summary.parts.push_back(
+            {parts[i].number, parts[i].name, std::string(ensight::keyword(surfaces[i].type)),
+             surfaces[i].nodes.size(), surfaces[i].element_count(), part_moves[i]});
     }
     for (const auto& v : case_file.variables) {
         summary.variables.push_back(v.kind + " " + v.name);

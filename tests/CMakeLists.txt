@@ -11,24 +11,30 @@ function(granary_add_test name)
     gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
 endfunction()
 
+# Helpers shared by tests: an independent EnSight byte reader and kinematic checks.
+add_library(granary_test_support STATIC formats/byte_reader.cpp generate/kinematics_checks.cpp)
+target_include_directories(granary_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(granary_test_support PUBLIC granary_generate)
+granary_target_warnings(granary_test_support)
+
 granary_add_test(core_test LABELS unit
     SOURCES core/error_test.cpp core/atomic_directory_test.cpp
     LIBS granary_core)
 granary_add_test(ensight_writer_test LABELS unit
-    SOURCES formats/ensight_writer_test.cpp formats/byte_reader.cpp
-    LIBS granary_formats)
+    SOURCES formats/ensight_writer_test.cpp
+    LIBS granary_formats granary_test_support)
 granary_add_test(ribbon_blender_test LABELS unit
-    SOURCES generate/ribbon_blender_test.cpp generate/kinematics_checks.cpp
-    LIBS granary_generate)
+    SOURCES generate/ribbon_blender_test.cpp
+    LIBS granary_generate granary_test_support)
 granary_add_test(conveyor_test LABELS unit
-    SOURCES generate/conveyor_test.cpp generate/kinematics_checks.cpp
-    LIBS granary_generate)
+    SOURCES generate/conveyor_test.cpp
+    LIBS granary_generate granary_test_support)
 granary_add_test(spouted_bed_test LABELS unit
-    SOURCES generate/spouted_bed_test.cpp generate/kinematics_checks.cpp
-    LIBS granary_generate)
+    SOURCES generate/spouted_bed_test.cpp
+    LIBS granary_generate granary_test_support)
 granary_add_test(run_writer_test LABELS unit
-    SOURCES generate/run_writer_test.cpp formats/byte_reader.cpp
-    LIBS granary_generate)
+    SOURCES generate/run_writer_test.cpp
+    LIBS granary_generate granary_test_support)
 
 # VTK's own EnSight reader as the independent truth for what we write.
 option(GRANARY_BUILD_VTK_TESTS "Build the tests that read our files with VTK" ON)
@@ -36,7 +42,7 @@ if(GRANARY_BUILD_VTK_TESTS)
 find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel CommonExecutionModel IOEnSight)
 granary_add_test(vtk_reads_generated_test LABELS vtk
     SOURCES generate/vtk_reads_generated_test.cpp
-    LIBS granary_generate VTK::CommonCore VTK::CommonDataModel VTK::IOEnSight)
+    LIBS granary_generate granary_test_support VTK::CommonCore VTK::CommonDataModel VTK::IOEnSight)
 vtk_module_autoinit(TARGETS vtk_reads_generated_test MODULES ${VTK_LIBRARIES})
 endif()
 

@@ -45,16 +45,18 @@ void generate_run(benchmark::State& state, const char* case_name, ensight::Encod
     o.steps = 50;
     o.progress = false;
     o.write.encoding = encoding;
-    double generate_seconds = 0.0;
-    double raw_seconds = 0.0;
-    double model_seconds = 0.0;
+    // Page-cache write-back from the previous iteration disturbs single timings, so the
+    // fastest of several is reported for each side.
+    double generate_seconds = 1e30;
+    double raw_seconds = 1e30;
+    double model_seconds = 1e30;
     std::uint64_t bytes = 0;
     for (auto _ : state) {
         fs::remove_all(dir);
         fs::create_directories(dir);
         const auto start = std::chrono::steady_clock::now();
         const auto summary = generate::write_run(*c, dir, o);
-        generate_seconds += seconds_since(start);
+        generate_seconds = std::min(generate_seconds, seconds_since(start));
         bytes = summary.bytes;
 
         state.PauseTiming();
@@ -62,19 +64,18 @@ void generate_run(benchmark::State& state, const char* case_name, ensight::Encod
         for (const auto& e : fs::directory_iterator(dir)) {
             sizes.push_back(e.file_size());
         }
-        raw_seconds += raw_write_seconds(raw, sizes);
+        raw_seconds = std::min(raw_seconds, raw_write_seconds(raw, sizes));
         const auto model_start = std::chrono::steady_clock::now();
         for (int step = 0; step < o.steps; ++step) {
             benchmark::DoNotOptimize(c->particles(step * c->default_dt()));
         }
-        model_seconds += seconds_since(model_start);
+        model_seconds = std::min(model_seconds, seconds_since(model_start));
         state.ResumeTiming();
     }
-    const auto n = static_cast<double>(state.iterations());
     state.counters["MB"] = static_cast<double>(bytes) / 1e6;
-    state.counters["generate_s"] = generate_seconds / n;
-    state.counters["raw_write_s"] = raw_seconds / n;
-    state.counters["model_s"] = model_seconds / n;
+    state.counters["generate_s"] = generate_seconds;
+    state.counters["raw_write_s"] = raw_seconds;
+    state.counters["model_s"] = model_seconds;
     state.counters["ratio_vs_raw"] = generate_seconds / raw_seconds;
     fs::remove_all(dir);
     fs::remove_all(raw);
@@ -85,19 +86,19 @@ void generate_run(benchmark::State& state, const char* case_name, ensight::Encod
 BENCHMARK_CAPTURE(generate_run, ribbon_blender_cbinary, "ribbon-blender",
                   ensight::Encoding::c_binary)
     ->Unit(benchmark::kSecond)
-    ->Iterations(2);
+    ->Iterations(5);
 BENCHMARK_CAPTURE(generate_run, ribbon_blender_fbinary, "ribbon-blender",
                   ensight::Encoding::fortran_binary)
     ->Unit(benchmark::kSecond)
-    ->Iterations(2);
+    ->Iterations(5);
 BENCHMARK_CAPTURE(generate_run, ribbon_blender_ascii, "ribbon-blender", ensight::Encoding::ascii)
     ->Unit(benchmark::kSecond)
-    ->Iterations(1);
+    ->Iterations(3);
 BENCHMARK_CAPTURE(generate_run, conveyor_cbinary, "conveyor", ensight::Encoding::c_binary)
     ->Unit(benchmark::kSecond)
-    ->Iterations(2);
+    ->Iterations(5);
 BENCHMARK_CAPTURE(generate_run, spouted_bed_cbinary, "spouted-bed", ensight::Encoding::c_binary)
     ->Unit(benchmark::kSecond)
-    ->Iterations(2);
+    ->Iterations(5);
 
 BENCHMARK_MAIN();

@@ -109,10 +109,14 @@ void print_summary(const generate::RunSummary& s, const GenerateRequest& r) {
 
 Action setup_generate(CLI::App& app) {
     auto r = std::make_shared<GenerateRequest>();
-    auto dialect = std::make_shared<Dialect>(Dialect::gold);
-    auto encoding = std::make_shared<Encoding>(Encoding::c_binary);
-    auto order = std::make_shared<ByteOrder>(ByteOrder::little);
-    auto ids = std::make_shared<bool>(true);
+    // The words as typed; mapped to values once parsing has checked them.
+    struct Words {
+        std::string format = "gold";
+        std::string encoding = "cbinary";
+        std::string endian = "little";
+        std::string ids = "given";
+    };
+    auto words = std::make_shared<Words>();
 
     std::vector<std::string> names;
     for (const auto n : generate::case_names()) {
@@ -130,18 +134,17 @@ Action setup_generate(CLI::App& app) {
         ->check(CLI::Range(1, 99'999));
     app.add_option("--dt", r->run.dt, "Time step in seconds; default: the case's")
         ->check(CLI::PositiveNumber);
-    app.add_option("--format", *dialect, "EnSight dialect: 6 or gold")
-        ->transform(CLI::CheckedTransformer(kDialects))
-        ->default_str("gold");
-    app.add_option("--encoding", *encoding, "ascii, cbinary or fbinary")
-        ->transform(CLI::CheckedTransformer(kEncodings))
-        ->default_str("cbinary");
-    app.add_option("--endian", *order, "Byte order of binary files: little or big")
-        ->transform(CLI::CheckedTransformer(kOrders))
-        ->default_str("little");
-    app.add_option("--ids", *ids, "Particle, node and element ids: given or off")
-        ->transform(CLI::CheckedTransformer(kIds))
-        ->default_str("given");
+    auto choice = [&app](const char* flag, auto& table, std::string& value, const char* help) {
+        std::vector<std::string> allowed;
+        for (const auto& [word, v] : table) {
+            allowed.push_back(word);
+        }
+        app.add_option(flag, value, help)->check(CLI::IsMember(allowed))->capture_default_str();
+    };
+    choice("--format", kDialects, words->format, "EnSight dialect");
+    choice("--encoding", kEncodings, words->encoding, "How numbers are stored");
+    choice("--endian", kOrders, words->endian, "Byte order of binary files");
+    choice("--ids", kIds, words->ids, "Particle, node and element ids");
     app.add_flag("--shuffle", r->run.shuffle,
                  "Write particles in a different order every step, as parallel solvers do");
     app.add_option("--seed", r->run.seed, "Seed of every random choice")->default_val(1);
@@ -152,12 +155,13 @@ Action setup_generate(CLI::App& app) {
 
     return [=]() {
         GenerateRequest request = *r;
-        request.run.write.dialect = *dialect;
-        request.run.write.encoding = *encoding;
-        request.run.write.byte_order = *order;
-        request.run.write.node_ids = *ids ? IdMode::given : IdMode::off;
+        const bool ids = kIds.at(words->ids);
+        request.run.write.dialect = kDialects.at(words->format);
+        request.run.write.encoding = kEncodings.at(words->encoding);
+        request.run.write.byte_order = kOrders.at(words->endian);
+        request.run.write.node_ids = ids ? IdMode::given : IdMode::off;
         request.run.write.element_ids = request.run.write.node_ids;
-        request.run.particle_ids = *ids;
+        request.run.particle_ids = ids;
         request.run.progress = !*quiet_flag && !request.json;
         const auto summary = run_generate(request);
         print_summary(summary, request);

@@ -1,9 +1,12 @@
 // `granary`: the command line. Only this layer catches exceptions and chooses exit codes.
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
-#include <cstdio>
+#include <string_view>
+#include <vector>
 
 #include "core/error.h"
+#include "core/log.h"
 #include "tools/granary/command_table.h"
 
 using granary::cli::ExitCode;
@@ -21,6 +24,25 @@ int main(int argc, char** argv) {
         sub->callback([&action, run] { action = run; });
     }
 
+    // An unknown first word is the most common slip: name it and suggest the closest command.
+    if (argc > 1 && argv[1][0] != '-') {
+        const std::string_view word = argv[1];
+        bool known = false;
+        std::vector<std::string_view> names;
+        for (const auto& command : granary::cli::commands()) {
+            known = known || command.name == word;
+            names.push_back(command.name);
+        }
+        if (!known) {
+            const auto suggestion = granary::cli::closest_command(word);
+            granary::log::error(
+                "unknown command '{}'{}; the commands are: {}", word,
+                suggestion.empty() ? "" : fmt::format(" (did you mean '{}'?)", suggestion),
+                fmt::join(names, ", "));
+            return ExitCode::kUsage;
+        }
+    }
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -28,28 +50,21 @@ int main(int argc, char** argv) {
     } catch (const CLI::CallForAllHelp& e) {
         return app.exit(e);
     } catch (const CLI::ParseError& e) {
-        std::string message = e.what();
-        if (argc > 1 && app.get_subcommands().empty()) {
-            const auto suggestion = granary::cli::closest_command(argv[1]);
-            if (!suggestion.empty()) {
-                message += fmt::format(" (did you mean '{}'?)", suggestion);
-            }
-        }
-        fmt::print(stderr, "granary: {}\nRun 'granary --help' for the commands and options.\n",
-                   message);
+        granary::log::error("{}", e.what());
+        granary::log::info("run 'granary --help' for the commands and options");
         return ExitCode::kUsage;
     }
 
     try {
         return action();
     } catch (const granary::ValueError& e) {
-        fmt::print(stderr, "granary: {}\n", e.full_message());
+        granary::log::error("{}", e.full_message());
         return ExitCode::kUsage;
     } catch (const granary::Error& e) {
-        fmt::print(stderr, "granary: {}\n", e.full_message());
+        granary::log::error("{}", e.full_message());
         return ExitCode::kFailure;
     } catch (const std::exception& e) {
-        fmt::print(stderr, "granary: unexpected error: {}\n", e.what());
+        granary::log::error("unexpected: {}", e.what());
         return ExitCode::kFailure;
     }
 }

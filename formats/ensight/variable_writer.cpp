@@ -24,13 +24,10 @@ void write_six_per_line(AsciiWriter& w, std::span<const float> values) {
     }
 }
 
-}  // namespace
-
-void write_measured_variable(const std::filesystem::path& path, std::span<const float> values,
-                             int components, const WriteOptions& options,
-                             std::string_view description) {
-    check_components(components);
-    OutputFile file(path);
+// The EnSight 6-style body shared by measured variables and EnSight 6 per-node variables: a
+// description, then one flat list (vectors interleaved).
+void write_flat_values(OutputFile& file, std::span<const float> values, const WriteOptions& options,
+                       std::string_view description) {
     if (options.encoding == Encoding::ascii) {
         AsciiWriter w(file);
         w.line(description);
@@ -41,6 +38,16 @@ void write_measured_variable(const std::filesystem::path& path, std::span<const 
         w.string80(description);
         w.float32s(values);
     }
+}
+
+}  // namespace
+
+void write_measured_variable(const std::filesystem::path& path, std::span<const float> values,
+                             int components, const WriteOptions& options,
+                             std::string_view description) {
+    check_components(components);
+    OutputFile file(path);
+    write_flat_values(file, values, options, description);
     file.close();
 }
 
@@ -67,16 +74,7 @@ void write_node_variable(const std::filesystem::path& path, std::span<const Part
         for (const auto& v : values) {
             all.insert(all.end(), v.begin(), v.end());
         }
-        if (ascii) {
-            AsciiWriter w(file);
-            w.line(description);
-            write_six_per_line(w, all);
-            w.flush();
-        } else {
-            RecordWriter w(file, options.encoding, options.byte_order);
-            w.string80(description);
-            w.float32s(all);
-        }
+        write_flat_values(file, all, options, description);
     } else {
         // Gold: per part, one block per component.
         std::vector<float> component;

@@ -9,7 +9,7 @@ packages=(
     libglm-dev libtbb-dev libcli11-dev nlohmann-json3-dev libfmt-dev libspdlog-dev
     libzstd-dev liblz4-dev libxxhash-dev libfast-float-dev
     libgtest-dev libgmock-dev libbenchmark-dev
-    clang-14 libclang-rt-14-dev
+    clang-14 libclang-rt-14-dev clang-format clang-tidy
     libegl-dev libgl-dev libepoxy-dev libgbm-dev
 )
 

@@ -59,7 +59,9 @@ std::string label(const Variant& v) {
 }
 
 // Names the variant in test output instead of printing its bytes.
-[[maybe_unused]] void PrintTo(const Variant& v, std::ostream* os) { *os << label(v); }
+[[maybe_unused]] void PrintTo(const Variant& v, std::ostream* os) {
+    *os << label(v);
+}
 
 std::int64_t small_count(const std::string& name) {
     return name == "spouted-bed" ? 2000 : 3000;

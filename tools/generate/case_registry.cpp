@@ -33,6 +33,7 @@ constexpr std::array<CaseEntry, 3> kCases{{
 
 std::vector<std::string_view> case_names() {
     std::vector<std::string_view> names;
+    names.reserve(kCases.size());
     for (const auto& c : kCases) {
         names.push_back(c.name);
     }

@@ -9,7 +9,7 @@ namespace {
 
 std::vector<glm::dvec3> surface_nodes(int nu, int nv, const SurfaceMap& map) {
     std::vector<glm::dvec3> nodes;
-    nodes.reserve(static_cast<std::size_t>((nu + 1) * (nv + 1)));
+    nodes.reserve(static_cast<std::size_t>(nu + 1) * static_cast<std::size_t>(nv + 1));
     for (int j = 0; j <= nv; ++j) {
         for (int i = 0; i <= nu; ++i) {
             nodes.push_back(map(static_cast<double>(i) / nu, static_cast<double>(j) / nv));

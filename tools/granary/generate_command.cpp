@@ -136,6 +136,7 @@ Action setup_generate(CLI::App& app) {
         ->check(CLI::PositiveNumber);
     auto choice = [&app](const char* flag, auto& table, std::string& value, const char* help) {
         std::vector<std::string> allowed;
+        allowed.reserve(table.size());
         for (const auto& [word, v] : table) {
             allowed.push_back(word);
         }

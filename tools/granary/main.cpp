@@ -11,7 +11,9 @@
 
 using granary::cli::ExitCode;
 
-int main(int argc, char** argv) {
+namespace {
+
+int run(int argc, char** argv) {
     CLI::App app{"granary: fast, exact visualisation and measurement of DEM particle runs"};
     app.require_subcommand(1, 1);
     app.fallthrough(false);
@@ -65,6 +67,17 @@ int main(int argc, char** argv) {
         return ExitCode::kFailure;
     } catch (const std::exception& e) {
         granary::log::error("unexpected: {}", e.what());
+        return ExitCode::kFailure;
+    }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    try {
+        return run(argc, argv);
+    } catch (...) {
+        // Only reachable if setting up the command table itself fails.
         return ExitCode::kFailure;
     }
 }

@@ -11,7 +11,7 @@ struct TypeInfo {
     int nodes;
 };
 
-constexpr std::array<TypeInfo, 15> kTypes{{
+constexpr std::array<TypeInfo, 17> kTypes{{
     {ElementType::point, "point", 1},
     {ElementType::bar2, "bar2", 2},
     {ElementType::bar3, "bar3", 3},
@@ -27,6 +27,8 @@ constexpr std::array<TypeInfo, 15> kTypes{{
     {ElementType::penta15, "penta15", 15},
     {ElementType::hexa8, "hexa8", 8},
     {ElementType::hexa20, "hexa20", 20},
+    {ElementType::nsided, "nsided", 0},
+    {ElementType::nfaced, "nfaced", 0},
 }};
 
 const TypeInfo& info(ElementType type) {

@@ -6,7 +6,8 @@
 
 namespace granary::ensight {
 
-/// The fixed-size element types shared by EnSight 6 and Gold (nsided/nfaced come later).
+/// The element types: the fixed-size ones shared by EnSight 6 and Gold, then Gold's polygons
+/// (nsided) and polyhedra (nfaced).
 enum class ElementType {
     point,
     bar2,
@@ -23,11 +24,13 @@ enum class ElementType {
     penta15,
     hexa8,
     hexa20,
+    nsided,
+    nfaced,
 };
 
 /// The keyword as written in geometry files ("tria3").
 std::string_view keyword(ElementType type);
-/// Nodes per element of `type`.
+/// Nodes per element of `type`; 0 for nsided and nfaced, whose elements vary.
 int nodes_per_element(ElementType type);
 /// The type whose keyword is exactly `word`, if any.
 std::optional<ElementType> element_type_from_keyword(std::string_view word);

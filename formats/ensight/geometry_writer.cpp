@@ -182,6 +182,11 @@ void write_binary(OutputFile& file, std::span<const Part> parts, const WriteOpti
 }  // namespace
 
 void validate_parts(std::span<const Part> parts, const WriteOptions& o) {
+    for (const auto mode : {o.node_ids, o.element_ids}) {
+        if (mode != IdMode::off && mode != IdMode::given) {
+            throw ValueError("the writer writes ids 'off' or 'given' only");
+        }
+    }
     std::unordered_set<int> numbers;
     std::unordered_set<std::int32_t> global_ids;
     for (const auto& p : parts) {
@@ -209,6 +214,10 @@ void validate_parts(std::span<const Part> parts, const WriteOptions& o) {
             }
         }
         for (const auto& b : p.blocks) {
+            if (nodes_per_element(b.type) == 0) {
+                throw ValueError(fmt::format("{}: the writer does not write {} elements", where,
+                                             keyword(b.type)));
+            }
             const auto npe = static_cast<std::size_t>(nodes_per_element(b.type));
             if (b.connectivity.size() % npe != 0) {
                 throw ValueError(fmt::format("{}: {} connectivity is not a multiple of {}", where,

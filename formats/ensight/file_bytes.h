@@ -1,0 +1,34 @@
+#pragma once
+// A whole file mapped read-only into memory: the readers index into it instead of copying, and
+// every size check can compare against the bytes that really follow.
+
+#include <cstddef>
+#include <filesystem>
+#include <memory>
+#include <string_view>
+
+namespace granary::ensight {
+
+/// The bytes of one file, mapped read-only (empty files need no mapping).
+class FileBytes {
+public:
+    /// Maps `path`; throws IoError naming the file if it cannot be opened or mapped.
+    static std::shared_ptr<const FileBytes> open(const std::filesystem::path& path);
+    ~FileBytes();
+    FileBytes(const FileBytes&) = delete;
+    FileBytes& operator=(const FileBytes&) = delete;
+
+    [[nodiscard]] const char* data() const { return data_; }
+    [[nodiscard]] std::size_t size() const { return size_; }
+    [[nodiscard]] std::string_view view() const { return {data_, size_}; }
+    [[nodiscard]] const std::filesystem::path& path() const { return path_; }
+
+private:
+    FileBytes(std::filesystem::path path, const char* data, std::size_t size);
+
+    std::filesystem::path path_;
+    const char* data_;
+    std::size_t size_;
+};
+
+}  // namespace granary::ensight

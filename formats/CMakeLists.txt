@@ -4,8 +4,12 @@ add_library(granary_formats
     ensight/geometry_writer.cpp
     ensight/variable_writer.cpp
     ensight/case_file_writer.cpp
+    ensight/file_bytes.cpp
+    ensight/binary_input.cpp
+    ensight/ascii_input.cpp
 )
 add_library(granary::formats ALIAS granary_formats)
 target_include_directories(granary_formats PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(granary_formats PUBLIC granary_core fmt::fmt)
+find_package(FastFloat CONFIG REQUIRED)
+target_link_libraries(granary_formats PUBLIC granary_core fmt::fmt PRIVATE FastFloat::fast_float)
 granary_target_warnings(granary_formats)

@@ -40,7 +40,7 @@ Part two_triangles(int number) {
     p.y = {0.0f, 0.0f, 1.0f, 1.0f};
     p.z = {0.5f, 0.5f, 0.5f, -0.5f};
     p.node_ids = {101 * number, 102 * number, 103 * number, 104 * number};
-    p.blocks.push_back({ElementType::tria3, {0, 1, 2, 0, 2, 3}, {11, 12}});
+    p.blocks.push_back({ElementType::tria3, {0, 1, 2, 0, 2, 3}, {11, 12}, {}, {}});
     return p;
 }
 

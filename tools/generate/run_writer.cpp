@@ -38,7 +38,7 @@ std::vector<ensight::Part> to_parts(const std::vector<Surface>& surfaces) {
             p.z.push_back(static_cast<float>(s.nodes[n].z));
             p.node_ids.push_back(node_id(p.number, n));
         }
-        ensight::ElementBlock b{s.type, s.connectivity, {}};
+        ensight::ElementBlock b{s.type, s.connectivity, {}, {}, {}};
         for (std::size_t e = 0; e < s.element_count(); ++e) {
             b.ids.push_back(element_id(p.number, e));
         }

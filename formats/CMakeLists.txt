@@ -7,6 +7,10 @@ add_library(granary_formats
     ensight/file_bytes.cpp
     ensight/binary_input.cpp
     ensight/ascii_input.cpp
+    ensight/case_file.cpp
+    ensight/geometry_reader.cpp
+    ensight/variable_reader.cpp
+    ensight/ensight_run.cpp
 )
 add_library(granary::formats ALIAS granary_formats)
 target_include_directories(granary_formats PUBLIC ${PROJECT_SOURCE_DIR})

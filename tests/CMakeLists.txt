@@ -12,9 +12,10 @@ function(granary_add_test name)
 endfunction()
 
 # Helpers shared by tests: an independent EnSight byte reader and kinematic checks.
-add_library(granary_test_support STATIC formats/byte_reader.cpp generate/kinematics_checks.cpp)
+add_library(granary_test_support STATIC formats/byte_reader.cpp generate/kinematics_checks.cpp
+    support/scratch.cpp)
 target_include_directories(granary_test_support PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(granary_test_support PUBLIC granary_generate)
+target_link_libraries(granary_test_support PUBLIC granary_generate GTest::gtest)
 granary_target_warnings(granary_test_support)
 
 granary_add_test(core_test LABELS unit
@@ -23,6 +24,22 @@ granary_add_test(core_test LABELS unit
 granary_add_test(ensight_writer_test LABELS unit
     SOURCES formats/ensight_writer_test.cpp
     LIBS granary_formats granary_test_support)
+# Readers, checked on our own files and on the real samples in ../shared/ensight-samples
+# (tests that need the samples report themselves skipped when the folder is absent).
+set(GRANARY_SAMPLES_DIR "${PROJECT_SOURCE_DIR}/../shared/ensight-samples")
+granary_add_test(case_file_test LABELS unit
+    SOURCES formats/case_file_test.cpp
+    LIBS granary_formats granary_test_support)
+granary_add_test(geometry_reader_test LABELS unit
+    SOURCES formats/geometry_reader_test.cpp
+    LIBS granary_formats granary_test_support)
+granary_add_test(variable_reader_test LABELS unit
+    SOURCES formats/variable_reader_test.cpp
+    LIBS granary_formats granary_test_support)
+foreach(t case_file_test geometry_reader_test variable_reader_test)
+    target_compile_definitions(${t} PRIVATE GRANARY_SAMPLES_DIR="${GRANARY_SAMPLES_DIR}")
+endforeach()
+
 granary_add_test(ribbon_blender_test LABELS unit
     SOURCES generate/ribbon_blender_test.cpp
     LIBS granary_generate granary_test_support)
@@ -44,6 +61,11 @@ granary_add_test(vtk_reads_generated_test LABELS vtk
     SOURCES generate/vtk_reads_generated_test.cpp
     LIBS granary_generate granary_test_support VTK::CommonCore VTK::CommonDataModel VTK::IOEnSight)
 vtk_module_autoinit(TARGETS vtk_reads_generated_test MODULES ${VTK_LIBRARIES})
+granary_add_test(vtk_compare_test LABELS vtk
+    SOURCES formats/vtk_compare_test.cpp
+    LIBS granary_formats granary_generate VTK::CommonCore VTK::CommonDataModel VTK::IOEnSight)
+target_compile_definitions(vtk_compare_test PRIVATE GRANARY_SAMPLES_DIR="${GRANARY_SAMPLES_DIR}")
+vtk_module_autoinit(TARGETS vtk_compare_test MODULES ${VTK_LIBRARIES})
 endif()
 
 # The real binary, run as a user would.

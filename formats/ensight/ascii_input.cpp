@@ -146,8 +146,8 @@ std::size_t AsciiInput::count_line(std::size_t limit, std::string_view what) {
         fail(fmt::format("expected {} (an integer), found '{}'", what, strip(text)));
     }
     if (*v < 0 || static_cast<std::uint64_t>(*v) > limit) {
-        fail(fmt::format("{} is {}, outside 0 .. {} (the most the rest of the file can hold)",
-                         what, *v, limit));
+        fail(fmt::format("{} is {}, outside 0 .. {} (the most the rest of the file can hold)", what,
+                         *v, limit));
     }
     return static_cast<std::size_t>(*v);
 }

@@ -21,7 +21,7 @@ std::optional<std::int64_t> parse_int(std::string_view field);
 
 /// A cursor over the lines of an ASCII EnSight file.
 class AsciiInput {
-public:
+  public:
     explicit AsciiInput(std::shared_ptr<const FileBytes> file, std::size_t offset = 0,
                         std::size_t first_line = 1);
 
@@ -51,7 +51,7 @@ public:
     /// Throws a FormatError at the current line.
     [[noreturn]] void fail(std::string_view what) const;
 
-private:
+  private:
     std::shared_ptr<const FileBytes> file_;
     std::size_t pos_;
     std::size_t line_;

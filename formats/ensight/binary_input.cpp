@@ -142,8 +142,11 @@ std::size_t BinaryInput::count(std::size_t bytes_per_item, std::string_view what
             return v >= 0 &&
                    static_cast<std::uint64_t>(v) * bytes_per_item + framing <= bytes_left();
         };
-        const bool big_wins = fits(big) && (!fits(little) || big < little);
-        order_ = big_wins ? ByteOrder::big : ByteOrder::little;
+        // A count that reads the same both ways (0, for one) says nothing: decide later.
+        if (little != big) {
+            const bool big_wins = fits(big) && (!fits(little) || big < little);
+            order_ = big_wins ? ByteOrder::big : ByteOrder::little;
+        }
     }
     const auto at = pos_;
     const std::int32_t n = int32(what);
@@ -163,10 +166,11 @@ void BinaryInput::int32s(std::span<std::int32_t> out, std::string_view what) {
     const std::size_t bytes = out.size_bytes();
     begin_record(bytes, what);
     need(bytes, what);
-    std::memcpy(out.data(), file_->data() + pos_, bytes);
-    if (order_.value_or(ByteOrder::little) != (std::endian::native == std::endian::big
-                                                   ? ByteOrder::big
-                                                   : ByteOrder::little)) {
+    if (bytes > 0) {  // an empty span may have no storage: memcpy from/to null is UB
+        std::memcpy(out.data(), file_->data() + pos_, bytes);
+    }
+    if (order_.value_or(ByteOrder::little) !=
+        (std::endian::native == std::endian::big ? ByteOrder::big : ByteOrder::little)) {
         for (auto& v : out) {
             v = static_cast<std::int32_t>(__builtin_bswap32(static_cast<std::uint32_t>(v)));
         }
@@ -180,10 +184,11 @@ void BinaryInput::float32s(std::span<float> out, std::string_view what) {
     const std::size_t bytes = out.size_bytes();
     begin_record(bytes, what);
     need(bytes, what);
-    std::memcpy(out.data(), file_->data() + pos_, bytes);
-    if (order_.value_or(ByteOrder::little) != (std::endian::native == std::endian::big
-                                                   ? ByteOrder::big
-                                                   : ByteOrder::little)) {
+    if (bytes > 0) {  // an empty span may have no storage: memcpy from/to null is UB
+        std::memcpy(out.data(), file_->data() + pos_, bytes);
+    }
+    if (order_.value_or(ByteOrder::little) !=
+        (std::endian::native == std::endian::big ? ByteOrder::big : ByteOrder::little)) {
         for (auto& v : out) {
             v = std::bit_cast<float>(__builtin_bswap32(std::bit_cast<std::uint32_t>(v)));
         }

@@ -31,7 +31,7 @@ Sniffed sniff_encoding(const FileBytes& file);
 
 /// A cursor over a binary EnSight file.
 class BinaryInput {
-public:
+  public:
     BinaryInput(std::shared_ptr<const FileBytes> file, Framing framing,
                 std::optional<ByteOrder> order, std::size_t offset = 0);
 
@@ -68,7 +68,7 @@ public:
     /// Throws a FormatError at the current offset.
     [[noreturn]] void fail(std::string_view what) const;
 
-private:
+  private:
     std::pair<std::int32_t, std::int32_t> peek_both_orders() const;
     std::uint32_t raw32_at(std::size_t at) const;
     void begin_record(std::size_t bytes, std::string_view what);

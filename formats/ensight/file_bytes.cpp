@@ -26,7 +26,8 @@ std::shared_ptr<const FileBytes> FileBytes::open(const std::filesystem::path& pa
     const auto size = static_cast<std::size_t>(st.st_size);
     const char* data = "";
     if (size > 0) {
-        void* mapped = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
+        // MAP_POPULATE maps the whole file up front: readers go through it once, front to back.
+        void* mapped = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
         if (mapped == MAP_FAILED) {
             const int err = errno;
             ::close(fd);
@@ -35,14 +36,23 @@ std::shared_ptr<const FileBytes> FileBytes::open(const std::filesystem::path& pa
         data = static_cast<const char*>(mapped);
     }
     ::close(fd);
-    return std::shared_ptr<const FileBytes>(new FileBytes(path, data, size));
+    return std::shared_ptr<const FileBytes>(new FileBytes(path, data, size, size > 0));
 }
 
-FileBytes::FileBytes(std::filesystem::path path, const char* data, std::size_t size)
-    : path_(std::move(path)), data_(data), size_(size) {}
+std::shared_ptr<const FileBytes> FileBytes::from_memory(std::string_view bytes,
+                                                        const std::filesystem::path& name) {
+    auto f = std::shared_ptr<FileBytes>(new FileBytes(name, "", 0, false));
+    f->owned_.assign(bytes);
+    f->data_ = f->owned_.data();
+    f->size_ = f->owned_.size();
+    return f;
+}
+
+FileBytes::FileBytes(std::filesystem::path path, const char* data, std::size_t size, bool mapped)
+    : path_(std::move(path)), data_(data), size_(size), mapped_(mapped) {}
 
 FileBytes::~FileBytes() {
-    if (size_ > 0) {
+    if (mapped_) {
         ::munmap(const_cast<char*>(data_), size_);
     }
 }

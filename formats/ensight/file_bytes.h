@@ -5,15 +5,19 @@
 #include <cstddef>
 #include <filesystem>
 #include <memory>
+#include <string>
 #include <string_view>
 
 namespace granary::ensight {
 
 /// The bytes of one file, mapped read-only (empty files need no mapping).
 class FileBytes {
-public:
+  public:
     /// Maps `path`; throws IoError naming the file if it cannot be opened or mapped.
     static std::shared_ptr<const FileBytes> open(const std::filesystem::path& path);
+    /// A copy of `bytes` that reads as if it were the file `name` (for tests and fuzzing).
+    static std::shared_ptr<const FileBytes> from_memory(std::string_view bytes,
+                                                        const std::filesystem::path& name);
     ~FileBytes();
     FileBytes(const FileBytes&) = delete;
     FileBytes& operator=(const FileBytes&) = delete;
@@ -23,12 +27,14 @@ public:
     [[nodiscard]] std::string_view view() const { return {data_, size_}; }
     [[nodiscard]] const std::filesystem::path& path() const { return path_; }
 
-private:
-    FileBytes(std::filesystem::path path, const char* data, std::size_t size);
+  private:
+    FileBytes(std::filesystem::path path, const char* data, std::size_t size, bool mapped);
 
     std::filesystem::path path_;
     const char* data_;
     std::size_t size_;
+    bool mapped_;
+    std::string owned_;
 };
 
 }  // namespace granary::ensight

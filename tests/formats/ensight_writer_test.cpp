@@ -10,6 +10,7 @@
 #include "formats/ensight/geometry_writer.h"
 #include "formats/ensight/variable_writer.h"
 #include "tests/formats/byte_reader.h"
+#include "tests/support/scratch.h"
 
 namespace fs = std::filesystem;
 
@@ -19,16 +20,8 @@ namespace {
 using granary::testing::ByteReader;
 using granary::testing::read_lines;
 
-// One folder per test (ctest runs tests in parallel processes), named after the test.
 fs::path scratch(const std::string& name) {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::string test = std::string(info->test_suite_name()) + "." + info->name();
-    for (auto& c : test) {
-        c = c == '/' ? '_' : c;
-    }
-    const auto dir = fs::temp_directory_path() / "granary-writer-test" / test;
-    fs::create_directories(dir);
-    return dir / name;
+    return granary::testing::scratch_path(name);
 }
 
 MeasuredParticles three_particles() {

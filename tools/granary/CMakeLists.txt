@@ -3,6 +3,7 @@ add_executable(granary
     command_table.cpp
     generate_command.cpp
     demo_command.cpp
+    info_command.cpp
 )
 target_link_libraries(granary PRIVATE granary_generate granary_core CLI11::CLI11 nlohmann_json::nlohmann_json)
 granary_target_warnings(granary)

@@ -10,6 +10,8 @@ const std::vector<Command>& commands() {
     static const std::vector<Command> table{
         {"generate", "Write a sample DEM run (ribbon-blender, conveyor, spouted-bed) as EnSight",
          &setup_generate},
+        {"info", "Print what an EnSight run holds: steps, times, parts, particles, variables",
+         &setup_info},
         {"demo", "Generate the demo data set and print its summary", &setup_demo},
     };
     return table;

@@ -31,5 +31,6 @@ std::string_view closest_command(std::string_view word);
 
 Action setup_generate(CLI::App& app);
 Action setup_demo(CLI::App& app);
+Action setup_info(CLI::App& app);
 
 }  // namespace granary::cli

@@ -1,0 +1,6 @@
+# libFuzzer targets for the EnSight parsers; built only with clang (the `fuzz` preset).
+foreach(target case_file_fuzzer geometry_fuzzer variable_fuzzer)
+    add_executable(${target} ${target}.cpp)
+    target_link_libraries(${target} PRIVATE granary_formats)
+    target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+endforeach()

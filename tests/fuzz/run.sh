@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# Seeds the fuzz corpora from the real samples (when ../shared is there) and from generated
+# runs, then runs each fuzzer for SECONDS seconds. Usage: tests/fuzz/run.sh SECONDS [GRANARY]
+set -euo pipefail
+seconds=${1:-60}
+granary=${2:-build/release/tools/granary/granary}
+root=$(cd "$(dirname "$0")/../.." && pwd)
+out=$root/build/fuzz-corpus
+samples=$root/../shared/ensight-samples
+mkdir -p "$out/case" "$out/geometry" "$out/variable"
+
+if [[ -d $samples ]]; then
+    find "$samples" -type f \( -iname '*.case' -o -iname '*.encas' \) -exec cp -t "$out/case" {} +
+    find "$samples" -type f \( -iname '*.geo' -o -iname '*geo*' \) -size -600k \
+        -exec cp -t "$out/geometry" {} + 2>/dev/null || true
+    find "$samples" -type f ! -iname '*.case' ! -iname '*.geo' ! -iname '*.md' -size -300k \
+        -exec cp -t "$out/variable" {} + 2>/dev/null || true
+fi
+if [[ -x $granary ]]; then
+    for variant in "6 ascii little" "6 cbinary big" "gold fbinary little" "gold cbinary big"; do
+        read -r format encoding endian <<<"$variant"
+        dir=$(mktemp -d)
+        "$granary" generate spouted-bed "$dir/run" --particles 1200 --steps 1 --format "$format" \
+            --encoding "$encoding" --endian "$endian" --quiet >/dev/null
+        tag="$format-$encoding-$endian"
+        cp "$dir/run/spouted-bed.case" "$out/case/generated-$tag.case"
+        cp "$dir/run/spouted-bed.geo" "$out/geometry/generated-$tag.geo"
+        for f in "$dir"/run/spouted-bed.00000.*; do
+            cp "$f" "$out/variable/generated-$tag-$(basename "$f")"
+        done
+        rm -rf "$dir"
+    done
+fi
+
+status=0
+for target in case_file geometry variable; do
+    corpus=$out/$target
+    [[ $target == case_file ]] && corpus=$out/case
+    echo "fuzz: ${target}_fuzzer for ${seconds} s on $(ls "$corpus" | wc -l) seeds"
+    mkdir -p "$root/build/fuzz-findings/$target"
+    if ! "$root/build/fuzz/tests/fuzz/${target}_fuzzer" "$corpus" -max_total_time="$seconds" \
+        -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 \
+        -artifact_prefix="$root/build/fuzz-findings/$target/" 2>"$root/build/fuzz-$target.log"; then
+        echo "fuzz: ${target}_fuzzer FOUND A PROBLEM, see build/fuzz-$target.log"
+        tail -40 "$root/build/fuzz-$target.log"
+        status=1
+    fi
+    grep -E "stat::number_of_executed_units|stat::peak_rss_mb" "$root/build/fuzz-$target.log" || true
+done
+exit $status

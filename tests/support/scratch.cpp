@@ -1,0 +1,21 @@
+#include "tests/support/scratch.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+namespace granary::testing {
+
+std::filesystem::path scratch_path(const std::string& name) {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string test = info == nullptr ? std::string("no-test")
+                                       : std::string(info->test_suite_name()) + "." + info->name();
+    for (auto& c : test) {
+        c = c == '/' ? '_' : c;
+    }
+    const auto dir = std::filesystem::temp_directory_path() /
+                     ("granary-tests-" + std::to_string(::getpid())) / test;
+    std::filesystem::create_directories(dir);
+    return dir / name;
+}
+
+}  // namespace granary::testing

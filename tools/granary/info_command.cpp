@@ -1,0 +1,151 @@
+// `granary info`: what an EnSight run holds (steps, times, parts, particle counts, variables),
+// for people or as JSON.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "formats/ensight/ensight_run.h"
+#include "tools/granary/command_table.h"
+
+namespace granary::cli {
+namespace {
+
+using namespace ensight;
+
+std::string location_words(VariableLocation l) {
+    switch (l) {
+        case VariableLocation::node:
+            return "per node";
+        case VariableLocation::element:
+            return "per element";
+        case VariableLocation::measured_node:
+            return "per measured node";
+        case VariableLocation::case_constant:
+            return "constant per case";
+    }
+    return "?";
+}
+
+std::string shape_words(VariableShape s) {
+    switch (s) {
+        case VariableShape::scalar:
+            return "scalar";
+        case VariableShape::vector:
+            return "vector";
+        case VariableShape::tensor_symm:
+            return "tensor symm";
+        case VariableShape::tensor_asym:
+            return "tensor asym";
+        case VariableShape::complex_scalar:
+            return "complex scalar";
+        case VariableShape::complex_vector:
+            return "complex vector";
+    }
+    return "?";
+}
+
+std::string encoding_words(const EnsightRun& run) {
+    std::string text = run.encoding() == Encoding::ascii      ? "ASCII"
+                       : run.encoding() == Encoding::c_binary ? "C binary"
+                                                              : "Fortran binary";
+    if (run.encoding() != Encoding::ascii && run.byte_order()) {
+        text += *run.byte_order() == ByteOrder::big ? ", big-endian" : ", little-endian";
+    }
+    return text;
+}
+
+struct PartSummary {
+    int number;
+    std::string name;
+    std::size_t nodes;
+    std::map<std::string, std::size_t> elements;
+};
+
+}  // namespace
+
+Action setup_info(CLI::App& app) {
+    auto path = std::make_shared<std::string>();
+    auto json = std::make_shared<bool>(false);
+    app.add_option("case", *path, "The EnSight case file (.case or .encas)")->required();
+    app.add_flag("--json", *json, "Print the same as JSON");
+    return [path, json]() {
+        const auto run = EnsightRun::open(*path);
+        const auto& c = run.definition();
+        const auto first = run.load(0, {true, false, {}, false});
+        std::vector<PartSummary> parts;
+        if (first.geometry) {
+            for (const auto& p : first.geometry->parts) {
+                PartSummary s{p.number, p.name, p.node_count(), {}};
+                for (const auto& b : p.blocks) {
+                    s.elements[std::string(keyword(b.type))] += b.element_count();
+                }
+                parts.push_back(std::move(s));
+            }
+        }
+        std::vector<std::size_t> counts;
+        if (c.measured) {
+            for (std::size_t i = 0; i < run.step_count(); ++i) {
+                counts.push_back(run.particle_count(i));
+            }
+        }
+        const auto& times = run.times();
+        const char* dialect = c.dialect == Dialect::gold ? "EnSight Gold" : "EnSight 6";
+        if (*json) {
+            nlohmann::json j;
+            j["case"] = *path;
+            j["format"] = dialect;
+            j["encoding"] = encoding_words(run);
+            j["steps"] = times.size();
+            j["times"] = times;
+            for (const auto& p : parts) {
+                j["parts"].push_back({{"number", p.number},
+                                      {"name", p.name},
+                                      {"nodes", p.nodes},
+                                      {"elements", p.elements}});
+            }
+            if (first.geometry) {
+                j["unsupported_parts"] = first.geometry->unsupported_parts;
+            }
+            j["particle_counts"] = counts;
+            for (const auto& v : c.variables) {
+                j["variables"].push_back({{"name", v.name},
+                                          {"location", location_words(v.location)},
+                                          {"shape", shape_words(v.shape)}});
+            }
+            j["notes"] = c.notes;
+            fmt::print("{}\n", j.dump(2));
+            return kOk;
+        }
+        fmt::print("{}: {}, {}\n", *path, dialect, encoding_words(run));
+        fmt::print("  steps      {}, t = {} .. {}\n", times.size(), times.front(), times.back());
+        for (const auto& p : parts) {
+            std::string elements;
+            for (const auto& [type, n] : p.elements) {
+                elements += fmt::format(" {} {}", n, type);
+            }
+            fmt::print("  part {:<5} {:<24} {:>8} nodes,{}\n", p.number, p.name, p.nodes, elements);
+        }
+        if (first.geometry) {
+            for (const auto& name : first.geometry->unsupported_parts) {
+                fmt::print("  part       {} (structured block: not read)\n", name);
+            }
+        }
+        if (!counts.empty()) {
+            const auto [lo, hi] = std::minmax_element(counts.begin(), counts.end());
+            fmt::print("  particles  {} to {} per step\n", *lo, *hi);
+        }
+        for (const auto& v : c.variables) {
+            fmt::print("  variable   {} {} {}\n", shape_words(v.shape), location_words(v.location),
+                       v.name);
+        }
+        for (const auto& n : c.notes) {
+            fmt::print("  note       {}\n", n);
+        }
+        return kOk;
+    };
+}
+
+}  // namespace granary::cli

@@ -10,6 +10,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "formats/ensight/ensight_data.h"
 #include "formats/ensight/file_bytes.h"
@@ -46,6 +47,10 @@ class BinaryInput {
     /// Fills `out` from one record (Fortran) or the next bytes (C binary).
     void int32s(std::span<std::int32_t> out, std::string_view what);
     void float32s(std::span<float> out, std::string_view what);
+    /// Replaces `out` with `n` values from one record, converting straight from the file's
+    /// bytes (no zero-fill pass first: large arrays are read at close to memory speed).
+    void read_into(std::vector<float>& out, std::size_t n, std::string_view what);
+    void read_into(std::vector<std::int32_t>& out, std::size_t n, std::string_view what);
     /// Skips one item of `bytes` bytes (one record in Fortran).
     void skip(std::size_t bytes, std::string_view what);
 
@@ -74,6 +79,8 @@ class BinaryInput {
     void begin_record(std::size_t bytes, std::string_view what);
     void end_record(std::size_t bytes, std::string_view what);
     void need(std::size_t bytes, std::string_view what) const;
+    template <typename T>
+    void read_vector(std::vector<T>& out, std::size_t n, std::string_view what);
 
     std::shared_ptr<const FileBytes> file_;
     bool fortran_;

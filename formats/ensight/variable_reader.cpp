@@ -452,6 +452,23 @@ class Cursor {
         }
     }
 
+    /// Replaces `out` with `n` values; binary arrays go straight from the file into `out`.
+    void float_vector(std::vector<float>& out, std::size_t n, std::string_view what) {
+        if (bin_) {
+            // The same checks as binary_floats, without a zero-filled array to read into.
+            const std::size_t framing = fortran() ? 8 : 0;
+            if (n * 4 + framing > bin_->bytes_left()) {
+                out.resize(n);
+                binary_floats(out, what);  // reports the shortfall
+            }
+            decide_float_order(n);
+            bin_->read_into(out, n, what);
+            return;
+        }
+        out.resize(n);
+        ascii_floats(out, what, false);
+    }
+
     float one_float(std::string_view what) {
         float v = 0.0f;
         floats(std::span<float>(&v, 1), what);
@@ -760,10 +777,8 @@ MeasuredGeometry read_measured_geometry(const StepSource& source) {
         auto& b = in.bin();
         // Each particle: an int32 id and three float32s.
         const std::size_t np = b.count(16, "the particle count");
-        p.ids.resize(np);
-        b.int32s(p.ids, "the particle ids");
-        p.xyz.resize(3 * np);
-        b.float32s(p.xyz, "the particle coordinates");
+        b.read_into(p.ids, np, "the particle ids");
+        b.read_into(p.xyz, 3 * np, "the particle coordinates");
         g.byte_order = b.byte_order();
     } else {
         auto& a = in.ascii();
@@ -823,8 +838,8 @@ std::vector<float> read_measured_variable(const StepSource& source, std::size_t 
         }
         in.fail(fmt::format("expected {}, but the rest of the file cannot hold that many", what));
     }
-    std::vector<float> values(n);
-    in.floats(values, "the measured variable");
+    std::vector<float> values;
+    in.float_vector(values, n, "the measured variable");
     return values;
 }
 

@@ -42,6 +42,16 @@ expect nothing-written-on-error test ! -e out
 check small-run 0 '"steps": 3' -- "$granary" generate spouted-bed out --particles 2000 --steps 3 \
     --format 6 --encoding fbinary --endian big --json
 expect case-file test -f out/spouted-bed.case
+check info 0 "EnSight 6, Fortran binary, big-endian" -- "$granary" info out/spouted-bed.case
+check info-json 0 '"particle_counts"' -- "$granary" info out/spouted-bed.case --json
+check info-help 0 "--json" -- "$granary" info --help
+check info-missing 1 "nope.case" -- "$granary" info nope.case
+# A cut geometry file: the error names the file and the byte offset.
+mkdir -p cut && cp out/spouted-bed.* cut/
+head -c 5000 out/spouted-bed.geo >cut/spouted-bed.geo
+check info-truncated 1 "spouted-bed.geo, byte" -- "$granary" info cut/spouted-bed.case
+rm -f cut/spouted-bed.00001.mgeo
+check info-missing-step 1 "spouted-bed.00001.mgeo" -- "$granary" info cut/spouted-bed.case
 check no-overwrite 2 "already exists" -- "$granary" generate spouted-bed out --steps 2
 expect old-kept test -f out/spouted-bed.00002.mgeo
 check force 0 "spouted-bed" -- "$granary" generate spouted-bed out --steps 2 --force --quiet

@@ -36,7 +36,10 @@ granary_add_test(geometry_reader_test LABELS unit
 granary_add_test(variable_reader_test LABELS unit
     SOURCES formats/variable_reader_test.cpp
     LIBS granary_formats granary_test_support)
-foreach(t case_file_test geometry_reader_test variable_reader_test)
+granary_add_test(ensight_run_test LABELS unit
+    SOURCES formats/ensight_run_test.cpp
+    LIBS granary_formats granary_test_support)
+foreach(t case_file_test geometry_reader_test variable_reader_test ensight_run_test)
     target_compile_definitions(${t} PRIVATE GRANARY_SAMPLES_DIR="${GRANARY_SAMPLES_DIR}")
 endforeach()
 

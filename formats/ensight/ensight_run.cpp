@@ -152,7 +152,10 @@ StepSource EnsightRun::source(const CaseFileRef& ref, std::size_t step) const {
         throw ValueError(fmt::format("step {} is out of range: {} has {} steps", step,
                                      case_.path.string(), times_.size()));
     }
-    const std::size_t index = index_in_set(ref, step);
+    return source_at(ref, index_in_set(ref, step));
+}
+
+StepSource EnsightRun::source_at(const CaseFileRef& ref, std::size_t index) const {
     StepSource s;
     s.encoding = encoding_;
     s.byte_order = byte_order_;
@@ -204,6 +207,9 @@ StepData EnsightRun::load(std::size_t step, const StepSelection& selection) cons
             auto order = byte_order_;
             if (need_parts && !case_.model.pattern.empty()) {
                 d.geometry = read_geometry(geometry_source(case_.model, step), case_.dialect);
+                if (case_.model.change_coords_only) {
+                    take_connectivity(*d.geometry);
+                }
                 order = d.geometry->byte_order ? d.geometry->byte_order : order;
             }
             if (need_particles && case_.measured) {
@@ -284,6 +290,39 @@ StepSource EnsightRun::geometry_source(const CaseFileRef& ref, std::size_t step)
         s.byte_order = sniffed.byte_order;
     }
     return s;
+}
+
+void EnsightRun::take_connectivity(Geometry& g) const {
+    // With change_coords_only, a step's file may hold coordinates only; its elements are those
+    // of the connectivity step (cstep, 0 when not given).
+    const bool missing =
+        std::any_of(g.parts.begin(), g.parts.end(), [](const Part& p) { return p.blocks.empty(); });
+    if (!missing) {
+        return;
+    }
+    const auto index = static_cast<std::size_t>(case_.model.connectivity_step.value_or(0));
+    auto src = source_at(case_.model, index);
+    const auto sniffed = sniff_encoding(*src.file);
+    src.encoding = sniffed.encoding;
+    if (sniffed.byte_order) {
+        src.byte_order = sniffed.byte_order;
+    }
+    const auto full = read_geometry(src, case_.dialect);
+    for (auto& p : g.parts) {
+        if (!p.blocks.empty()) {
+            continue;
+        }
+        const auto it = std::find_if(full.parts.begin(), full.parts.end(),
+                                     [&](const Part& f) { return f.number == p.number; });
+        if (it == full.parts.end() || it->node_count() != p.node_count()) {
+            throw FormatError(src.file->path().string(), std::nullopt, std::nullopt,
+                              fmt::format("change_coords_only: part {} has {} nodes here but {} "
+                                          "in the connectivity step {}",
+                                          p.number, p.node_count(),
+                                          it == full.parts.end() ? 0 : it->node_count(), index));
+        }
+        p.blocks = it->blocks;
+    }
 }
 
 std::size_t EnsightRun::particle_count(std::size_t step) const {

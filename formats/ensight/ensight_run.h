@@ -77,6 +77,10 @@ class EnsightRun {
   private:
     EnsightRun() = default;
     std::size_t index_in_set(const CaseFileRef& ref, std::size_t step) const;
+    /// Where step `index` of `ref`'s own time set lies.
+    StepSource source_at(const CaseFileRef& ref, std::size_t index) const;
+    /// Fills parts that came without elements from the change_coords_only connectivity step.
+    void take_connectivity(Geometry& g) const;
     /// The particle count at `step` and, for binary files, the byte order it was read in.
     std::pair<std::size_t, std::optional<ByteOrder>> measured_header(std::size_t step) const;
     void index_file(const std::filesystem::path& path) const;

@@ -7,6 +7,8 @@
 #include <vtkNew.h>
 #include <vtkPolyData.h>
 
+#include <malloc.h>
+
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -83,16 +85,18 @@ void report(benchmark::State& state, std::uint64_t bytes) {
     state.SetItemsProcessed(static_cast<std::int64_t>(kParticles) * state.iterations());
 }
 
-// The floor: each file's bytes read into freshly allocated memory, as any reader must.
+// The floor: the step's files read into freshly allocated memory and held together, as a
+// reader's output must be.
 void raw_read(benchmark::State& state, Encoding encoding) {
     const auto case_file = make_case(encoding);
     for (auto _ : state) {
+        std::vector<std::unique_ptr<char[]>> buffers;
         for (const char* name : {"particles.mgeo", "particles.radius", "particles.velocity"}) {
             const auto path = case_file.parent_path() / name;
             const auto size = fs::file_size(path);
-            std::unique_ptr<char[]> buffer(new char[size]);
+            buffers.emplace_back(new char[size]);
             std::FILE* f = std::fopen(path.c_str(), "rb");
-            benchmark::DoNotOptimize(std::fread(buffer.get(), 1, size, f));
+            benchmark::DoNotOptimize(std::fread(buffers.back().get(), 1, size, f));
             std::fclose(f);
             benchmark::ClobberMemory();
         }
@@ -140,4 +144,15 @@ BENCHMARK_CAPTURE(raw_read, ascii, Encoding::ascii)->Unit(benchmark::kMillisecon
 BENCHMARK_CAPTURE(granary_read, ascii, Encoding::ascii)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(vtk_read, ascii, Encoding::ascii)->Unit(benchmark::kMillisecond);
 
-BENCHMARK_MAIN();
+// First-touch page faults cost about 5 µs per 4 KiB page on the virtual machines this runs on,
+// and glibc returns large freed blocks to the system, so which reader runs after which would
+// decide the table. Keeping freed memory in the process gives every reader the same warm heap,
+// so the figures compare the readers' work, not the order they ran in.
+int main(int argc, char** argv) {
+    mallopt(M_MMAP_THRESHOLD, 1 << 30);
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
+    benchmark::Initialize(&argc, argv);
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+    return 0;
+}

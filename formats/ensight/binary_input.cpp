@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <bit>
 #include <cstring>
-#include <iterator>
 #include <limits>
 
 #include "core/error.h"
@@ -40,51 +39,6 @@ bool is_binary_banner(std::string_view text) {
                    [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     return lower.rfind("c binary", 0) == 0;
 }
-
-// Reads 4-byte values straight out of the file's bytes, byte-swapped when Swap is set, so that
-// std::vector::insert can build an array in one pass without zero-filling it first.
-template <typename T, bool Swap>
-class RawValues {
-  public:
-    using iterator_category = std::random_access_iterator_tag;
-    using value_type = T;
-    using difference_type = std::ptrdiff_t;
-    using pointer = const T*;
-    using reference = T;
-
-    explicit RawValues(const char* p) : p_(p) {}
-    T operator*() const {
-        std::uint32_t u = 0;
-        std::memcpy(&u, p_, 4);
-        if constexpr (Swap) {
-            u = __builtin_bswap32(u);
-        }
-        return std::bit_cast<T>(u);
-    }
-    RawValues& operator++() {
-        p_ += 4;
-        return *this;
-    }
-    RawValues operator++(int) {
-        RawValues old = *this;
-        p_ += 4;
-        return old;
-    }
-    RawValues& operator--() {
-        p_ -= 4;
-        return *this;
-    }
-    RawValues& operator+=(difference_type n) {
-        p_ += 4 * n;
-        return *this;
-    }
-    difference_type operator-(const RawValues& o) const { return (p_ - o.p_) / 4; }
-    bool operator==(const RawValues& o) const { return p_ == o.p_; }
-    bool operator!=(const RawValues& o) const { return p_ != o.p_; }
-
-  private:
-    const char* p_;
-};
 
 }  // namespace
 
@@ -249,15 +203,15 @@ void BinaryInput::read_vector(std::vector<T>& out, std::size_t n, std::string_vi
     const std::size_t bytes = n * 4;
     begin_record(bytes, what);
     need(bytes, what);
-    const char* p = file_->data() + pos_;
     const bool swap =
         order_.value_or(ByteOrder::little) !=
         (std::endian::native == std::endian::big ? ByteOrder::big : ByteOrder::little);
-    out.clear();
+    out.resize(n);
+    file_->copy(pos_, out.data(), bytes);
     if (swap) {
-        out.insert(out.end(), RawValues<T, true>(p), RawValues<T, true>(p + bytes));
-    } else {
-        out.insert(out.end(), RawValues<T, false>(p), RawValues<T, false>(p + bytes));
+        for (auto& v : out) {
+            v = std::bit_cast<T>(__builtin_bswap32(std::bit_cast<std::uint32_t>(v)));
+        }
     }
     pos_ += bytes;
     end_record(bytes, what);

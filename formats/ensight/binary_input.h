@@ -47,8 +47,8 @@ class BinaryInput {
     /// Fills `out` from one record (Fortran) or the next bytes (C binary).
     void int32s(std::span<std::int32_t> out, std::string_view what);
     void float32s(std::span<float> out, std::string_view what);
-    /// Replaces `out` with `n` values from one record, converting straight from the file's
-    /// bytes (no zero-fill pass first: large arrays are read at close to memory speed).
+    /// Replaces `out` with `n` values from one record, read straight from the file into `out`
+    /// (large arrays bypass the mapping: see FileBytes::copy).
     void read_into(std::vector<float>& out, std::size_t n, std::string_view what);
     void read_into(std::vector<std::int32_t>& out, std::size_t n, std::string_view what);
     /// Skips one item of `bytes` bytes (one record in Fortran).

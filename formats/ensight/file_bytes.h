@@ -26,14 +26,18 @@ class FileBytes {
     [[nodiscard]] std::size_t size() const { return size_; }
     [[nodiscard]] std::string_view view() const { return {data_, size_}; }
     [[nodiscard]] const std::filesystem::path& path() const { return path_; }
+    /// Copies `bytes` bytes from `offset` into `dest`. Large arrays go through the file
+    /// descriptor (pread) rather than the mapping, which saves a page fault per 4 KiB.
+    void copy(std::size_t offset, void* dest, std::size_t bytes) const;
 
   private:
-    FileBytes(std::filesystem::path path, const char* data, std::size_t size, bool mapped);
+    FileBytes(std::filesystem::path path, const char* data, std::size_t size, bool mapped, int fd);
 
     std::filesystem::path path_;
     const char* data_;
     std::size_t size_;
     bool mapped_;
+    int fd_;
     std::string owned_;
 };
 

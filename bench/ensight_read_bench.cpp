@@ -117,6 +117,21 @@ void granary_read(benchmark::State& state, Encoding encoding) {
     report(state, data_bytes(case_file));
 }
 
+// The second phase alone: the run opened once (as a viewer or converter does), then the step
+// loaded again and again.
+void granary_load(benchmark::State& state, Encoding encoding) {
+    const auto case_file = make_case(encoding);
+    const auto run = EnsightRun::open(case_file);
+    for (auto _ : state) {
+        auto step = run.load(0, {false, true, {}, true});
+        benchmark::DoNotOptimize(step.particles->xyz.data());
+        if (step.particles->count() != kParticles) {
+            state.SkipWithError("wrong particle count");
+        }
+    }
+    report(state, data_bytes(case_file));
+}
+
 void vtk_read(benchmark::State& state, Encoding encoding) {
     const auto case_file = make_case(encoding);
     for (auto _ : state) {
@@ -139,9 +154,11 @@ void vtk_read(benchmark::State& state, Encoding encoding) {
 
 BENCHMARK_CAPTURE(raw_read, cbinary, Encoding::c_binary)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(granary_read, cbinary, Encoding::c_binary)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(granary_load, cbinary, Encoding::c_binary)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(vtk_read, cbinary, Encoding::c_binary)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(raw_read, ascii, Encoding::ascii)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(granary_read, ascii, Encoding::ascii)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(granary_load, ascii, Encoding::ascii)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(vtk_read, ascii, Encoding::ascii)->Unit(benchmark::kMillisecond);
 
 // First-touch page faults cost about 5 µs per 4 KiB page on the virtual machines this runs on,

@@ -6,6 +6,7 @@
 #include <bit>
 #include <cstring>
 #include <limits>
+#include <type_traits>
 
 #include "core/error.h"
 
@@ -162,59 +163,37 @@ std::size_t BinaryInput::count(std::size_t bytes_per_item, std::string_view what
     return static_cast<std::size_t>(n);
 }
 
-void BinaryInput::int32s(std::span<std::int32_t> out, std::string_view what) {
-    const std::size_t bytes = out.size_bytes();
-    begin_record(bytes, what);
-    need(bytes, what);
-    if (bytes > 0) {  // an empty span may have no storage: memcpy from/to null is UB
-        std::memcpy(out.data(), file_->data() + pos_, bytes);
-    }
-    if (order_.value_or(ByteOrder::little) !=
-        (std::endian::native == std::endian::big ? ByteOrder::big : ByteOrder::little)) {
-        for (auto& v : out) {
-            v = static_cast<std::int32_t>(__builtin_bswap32(static_cast<std::uint32_t>(v)));
-        }
-    }
-    pos_ += bytes;
-    end_record(bytes, what);
-}
-
-void BinaryInput::float32s(std::span<float> out, std::string_view what) {
-    static_assert(sizeof(float) == 4 && std::numeric_limits<float>::is_iec559);
-    const std::size_t bytes = out.size_bytes();
-    begin_record(bytes, what);
-    need(bytes, what);
-    if (bytes > 0) {  // an empty span may have no storage: memcpy from/to null is UB
-        std::memcpy(out.data(), file_->data() + pos_, bytes);
-    }
-    if (order_.value_or(ByteOrder::little) !=
-        (std::endian::native == std::endian::big ? ByteOrder::big : ByteOrder::little)) {
-        for (auto& v : out) {
-            v = std::bit_cast<float>(__builtin_bswap32(std::bit_cast<std::uint32_t>(v)));
-        }
-    }
-    pos_ += bytes;
-    end_record(bytes, what);
-}
-
 template <typename T>
-void BinaryInput::read_vector(std::vector<T>& out, std::size_t n, std::string_view what) {
-    static_assert(sizeof(T) == 4);
-    const std::size_t bytes = n * 4;
+void BinaryInput::read_span(std::span<T> out, std::string_view what) {
+    static_assert(sizeof(T) == 4 && (std::is_integral_v<T> || std::numeric_limits<T>::is_iec559));
+    const std::size_t bytes = out.size_bytes();
     begin_record(bytes, what);
     need(bytes, what);
-    const bool swap =
-        order_.value_or(ByteOrder::little) !=
-        (std::endian::native == std::endian::big ? ByteOrder::big : ByteOrder::little);
-    out.resize(n);
     file_->copy(pos_, out.data(), bytes);
-    if (swap) {
+    if (order_.value_or(ByteOrder::little) !=
+        (std::endian::native == std::endian::big ? ByteOrder::big : ByteOrder::little)) {
         for (auto& v : out) {
             v = std::bit_cast<T>(__builtin_bswap32(std::bit_cast<std::uint32_t>(v)));
         }
     }
     pos_ += bytes;
     end_record(bytes, what);
+}
+
+void BinaryInput::int32s(std::span<std::int32_t> out, std::string_view what) {
+    read_span(out, what);
+}
+
+void BinaryInput::float32s(std::span<float> out, std::string_view what) {
+    read_span(out, what);
+}
+
+template <typename T>
+void BinaryInput::read_vector(std::vector<T>& out, std::size_t n, std::string_view what) {
+    // Checked before the vector grows, so a bad count never allocates.
+    need(n * 4 + (fortran_ ? 8 : 0), what);
+    out.resize(n);
+    read_span(std::span<T>(out), what);
 }
 
 void BinaryInput::read_into(std::vector<float>& out, std::size_t n, std::string_view what) {

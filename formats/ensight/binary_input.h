@@ -80,6 +80,8 @@ class BinaryInput {
     void end_record(std::size_t bytes, std::string_view what);
     void need(std::size_t bytes, std::string_view what) const;
     template <typename T>
+    void read_span(std::span<T> out, std::string_view what);
+    template <typename T>
     void read_vector(std::vector<T>& out, std::size_t n, std::string_view what);
 
     std::shared_ptr<const FileBytes> file_;

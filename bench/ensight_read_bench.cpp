@@ -132,6 +132,22 @@ void granary_load(benchmark::State& state, Encoding encoding) {
     report(state, data_bytes(case_file));
 }
 
+// The second phase as a converter or viewer runs it, step after step into the same StepData:
+// the arrays of the last step are read into again instead of being allocated and zeroed.
+void granary_load_into(benchmark::State& state, Encoding encoding) {
+    const auto case_file = make_case(encoding);
+    const auto run = EnsightRun::open(case_file);
+    granary::ensight::StepData step;
+    for (auto _ : state) {
+        run.load_into(0, {false, true, {}, true}, step);
+        benchmark::DoNotOptimize(step.particles->xyz.data());
+        if (step.particles->count() != kParticles) {
+            state.SkipWithError("wrong particle count");
+        }
+    }
+    report(state, data_bytes(case_file));
+}
+
 void vtk_read(benchmark::State& state, Encoding encoding) {
     const auto case_file = make_case(encoding);
     for (auto _ : state) {
@@ -155,10 +171,12 @@ void vtk_read(benchmark::State& state, Encoding encoding) {
 BENCHMARK_CAPTURE(raw_read, cbinary, Encoding::c_binary)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(granary_read, cbinary, Encoding::c_binary)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(granary_load, cbinary, Encoding::c_binary)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(granary_load_into, cbinary, Encoding::c_binary)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(vtk_read, cbinary, Encoding::c_binary)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(raw_read, ascii, Encoding::ascii)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(granary_read, ascii, Encoding::ascii)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(granary_load, ascii, Encoding::ascii)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(granary_load_into, ascii, Encoding::ascii)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(vtk_read, ascii, Encoding::ascii)->Unit(benchmark::kMillisecond);
 
 // First-touch page faults cost about 5 µs per 4 KiB page on the virtual machines this runs on,

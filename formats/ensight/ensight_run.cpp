@@ -179,6 +179,12 @@ StepSource EnsightRun::source_at(const CaseFileRef& ref, std::size_t index) cons
 }
 
 StepData EnsightRun::load(std::size_t step, const StepSelection& selection) const {
+    StepData d;
+    load_into(step, selection, d);
+    return d;
+}
+
+void EnsightRun::load_into(std::size_t step, const StepSelection& selection, StepData& d) const {
     if (step >= times_.size()) {
         throw ValueError(fmt::format("step {} is out of range: {} has {} steps", step,
                                      case_.path.string(), times_.size()));
@@ -186,9 +192,21 @@ StepData EnsightRun::load(std::size_t step, const StepSelection& selection) cons
     return with_context(
         fmt::format("reading step {} (t = {}) of {}", step, times_[step], case_.path.string()),
         [&] {
-            StepData d;
+            // The particle arrays of the step `d` held are read into again (a viewer or a
+            // converter reads step after step of the same size); everything else is replaced.
+            std::vector<VariableData> previous = std::move(d.variables);
+            d.variables.clear();
+            d.geometry.reset();
             d.step = step;
             d.time = times_[step];
+            auto recycled = [&previous](const std::string& name) {
+                for (auto& v : previous) {
+                    if (v.name == name) {
+                        return std::move(v.particle_values);
+                    }
+                }
+                return std::vector<float>{};
+            };
             auto wanted = [&](const VariableEntry& v) {
                 return selection.all_variables ||
                        std::find(selection.variables.begin(), selection.variables.end(), v.name) !=
@@ -213,9 +231,15 @@ StepData EnsightRun::load(std::size_t step, const StepSelection& selection) cons
                 order = d.geometry->byte_order ? d.geometry->byte_order : order;
             }
             if (need_particles && case_.measured) {
-                auto m = read_measured_geometry(geometry_source(*case_.measured, step));
+                MeasuredGeometry m;
+                if (d.particles) {
+                    m.particles = std::move(*d.particles);
+                }
+                read_measured_geometry(geometry_source(*case_.measured, step), m);
                 order = m.byte_order ? m.byte_order : order;
                 d.particles = std::move(m.particles);
+            } else {
+                d.particles.reset();
             }
             for (const auto& v : case_.variables) {
                 if (!wanted(v)) {
@@ -247,8 +271,9 @@ StepData EnsightRun::load(std::size_t step, const StepSelection& selection) cons
                                             "case has no measured geometry",
                                             v.name));
                         }
-                        r.particle_values =
-                            read_measured_variable(src, d.particles->count(), r.components);
+                        r.particle_values = recycled(name);
+                        read_measured_variable(src, d.particles->count(), r.components,
+                                               r.particle_values);
                     } else if (!d.geometry) {
                         throw FormatError(
                             case_.path.string(), ref.line, std::nullopt,
@@ -277,7 +302,6 @@ StepData EnsightRun::load(std::size_t step, const StepSelection& selection) cons
             if (!selection.particles) {
                 d.particles.reset();
             }
-            return d;
         });
 }
 

@@ -65,6 +65,10 @@ class EnsightRun {
 
     /// Reads step `step`. Throws ValueError for a step out of range.
     [[nodiscard]] StepData load(std::size_t step, const StepSelection& selection = {}) const;
+    /// The same into `out`, whose particle arrays (coordinates, IDs, measured variables) are
+    /// read into again: a loop over steps of similar size then neither allocates nor clears
+    /// them. What `out` held before is replaced either way.
+    void load_into(std::size_t step, const StepSelection& selection, StepData& out) const;
     /// The number of particles at `step`, read from the measured file's header only.
     [[nodiscard]] std::size_t particle_count(std::size_t step) const;
 

@@ -765,8 +765,14 @@ bool parse_particle(std::string_view body, std::int32_t& id, float* xyz) {
 // ---------------------------------------------------------------------------------------------
 
 MeasuredGeometry read_measured_geometry(const StepSource& source) {
-    Cursor in(source);
     MeasuredGeometry g;
+    read_measured_geometry(source, g);
+    return g;
+}
+
+void read_measured_geometry(const StepSource& source, MeasuredGeometry& g) {
+    Cursor in(source);
+    g.byte_order.reset();
     g.description = in.description("the description");
     const auto keyword = in.keyword("'particle coordinates'");
     if (!iequals(trim(keyword), "particle coordinates")) {
@@ -804,15 +810,22 @@ MeasuredGeometry read_measured_geometry(const StepSource& source) {
     in.finish_step();
     if (in.binary()) {
         g.end_offset = in.bin().offset();
+        g.end_line = 1;
     } else {
         g.end_offset = in.ascii().offset();
         g.end_line = in.ascii().line_number() + 1;
     }
-    return g;
 }
 
 std::vector<float> read_measured_variable(const StepSource& source, std::size_t count,
                                           int components) {
+    std::vector<float> values;
+    read_measured_variable(source, count, components, values);
+    return values;
+}
+
+void read_measured_variable(const StepSource& source, std::size_t count, int components,
+                            std::vector<float>& into) {
     if (components < 1 || components > 9) {
         throw ValueError(
             fmt::format("measured variables have 1 to 9 components, not {}", components));
@@ -838,9 +851,7 @@ std::vector<float> read_measured_variable(const StepSource& source, std::size_t 
         }
         in.fail(fmt::format("expected {}, but the rest of the file cannot hold that many", what));
     }
-    std::vector<float> values;
-    in.float_vector(values, n, "the measured variable");
-    return values;
+    in.float_vector(into, n, "the measured variable");
 }
 
 std::vector<std::vector<float>> read_node_variable(const StepSource& source, Dialect dialect,

@@ -23,11 +23,17 @@ struct MeasuredGeometry {
 
 /// Reads one step of measured geometry.
 MeasuredGeometry read_measured_geometry(const StepSource& source);
+/// The same into `into`, whose arrays are reused: a caller that reads step after step keeps
+/// their memory instead of allocating and clearing it every time.
+void read_measured_geometry(const StepSource& source, MeasuredGeometry& into);
 
 /// Reads `count` particles' values of a per-measured-node variable (`components` interleaved
 /// per particle: 1 scalar, 3 vector).
 std::vector<float> read_measured_variable(const StepSource& source, std::size_t count,
                                           int components);
+/// The same into `into`, reusing its memory.
+void read_measured_variable(const StepSource& source, std::size_t count, int components,
+                            std::vector<float>& into);
 
 /// Reads a per-node variable for `parts` (as returned by read_geometry): one vector per part,
 /// `components` interleaved values per node (1, 3, 6 symmetric tensor 11 22 33 12 13 23, or 9).

@@ -8,7 +8,9 @@
 #include <fstream>
 
 #include "core/error.h"
+#include "formats/ensight/case_file_writer.h"
 #include "formats/ensight/geometry_writer.h"
+#include "formats/ensight/variable_writer.h"
 #include "tests/support/scratch.h"
 
 namespace fs = std::filesystem;
@@ -127,6 +129,63 @@ TEST(EnsightRun, NamesTheMissingFileAndRefusesStepsOutOfRange) {
         EXPECT_THAT(e.full_message(), HasSubstr("reading step 1 (t = 1)"));
         EXPECT_THAT(e.full_message(), HasSubstr("m.001.geo, byte"));
     }
+}
+
+TEST(EnsightRun, LoadIntoReusesItsArraysAndEqualsAFreshLoadWhateverTheCountBefore) {
+    const auto dir = testing::scratch_path("load-into");
+    fs::create_directories(dir);
+    const WriteOptions o{Dialect::gold, Encoding::c_binary, ByteOrder::little, IdMode::off,
+                         IdMode::off};
+    // Particle counts that grow, shrink and grow again, as in a conveyor with births and deaths.
+    const std::vector<std::size_t> counts = {5, 3, 7};
+    write_geometry(dir / "wall.geo", std::vector<Part>{plate(0.0f, true)}, o, "wall");
+    CaseFile c;
+    c.model_file = "wall.geo";
+    c.model_transient = false;
+    c.measured_file = "p.***.mgeo";
+    c.variables = {{"scalar per measured node", "radius", "p.***.radius", true},
+                   {"vector per measured node", "velocity", "p.***.velocity", true}};
+    for (std::size_t s = 0; s < counts.size(); ++s) {
+        MeasuredParticles m;
+        std::vector<float> radius;
+        std::vector<float> velocity;
+        for (std::size_t i = 0; i < counts[s]; ++i) {
+            const auto f = static_cast<float>(10 * s + i);
+            m.ids.push_back(static_cast<std::int32_t>(100 * s + i));
+            m.xyz.insert(m.xyz.end(), {f, f + 0.5f, -f});
+            radius.push_back(0.001f * f);
+            velocity.insert(velocity.end(), {-f, 2.0f * f, 3.0f});
+        }
+        const int n = static_cast<int>(s);
+        write_measured_geometry(dir / step_file_name(c.measured_file, n), m, o, "particles");
+        write_measured_variable(dir / step_file_name("p.***.radius", n), radius, 1, o, "radius");
+        write_measured_variable(dir / step_file_name("p.***.velocity", n), velocity, 3, o,
+                                "velocity");
+        c.times.push_back(0.1 * static_cast<double>(s));
+    }
+    write_case_file(dir / "p.case", c);
+    const auto run = EnsightRun::open(dir / "p.case");
+    StepData reused;
+    for (const std::size_t step : {0u, 1u, 2u, 1u, 0u}) {
+        run.load_into(step, {}, reused);
+        const auto fresh = run.load(step);
+        ASSERT_TRUE(reused.particles) << step;
+        EXPECT_EQ(reused.step, step);
+        EXPECT_EQ(reused.particles->ids, fresh.particles->ids) << step;
+        EXPECT_EQ(reused.particles->xyz, fresh.particles->xyz) << step;
+        ASSERT_EQ(reused.variables.size(), 2u);
+        for (std::size_t v = 0; v < 2; ++v) {
+            EXPECT_EQ(reused.variables[v].name, fresh.variables[v].name);
+            EXPECT_EQ(reused.variables[v].particle_values, fresh.variables[v].particle_values)
+                << step << " " << reused.variables[v].name;
+        }
+        EXPECT_EQ(reused.particles->count(), counts[step]);
+    }
+    // Asking for less clears what is not asked for.
+    run.load_into(2, {false, false, {"radius"}, false}, reused);
+    EXPECT_FALSE(reused.particles);
+    ASSERT_EQ(reused.variables.size(), 1u);
+    EXPECT_EQ(reused.variables[0].particle_values.size(), 7u);
 }
 
 }  // namespace

@@ -17,3 +17,6 @@ target_include_directories(granary_formats PUBLIC ${PROJECT_SOURCE_DIR})
 find_package(FastFloat CONFIG REQUIRED)
 target_link_libraries(granary_formats PUBLIC granary_core fmt::fmt PRIVATE FastFloat::fast_float)
 granary_target_warnings(granary_formats)
+
+add_subdirectory(store)
+add_subdirectory(vtk_xml)

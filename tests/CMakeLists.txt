@@ -75,3 +75,8 @@ endif()
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/cli_test.sh
     $<TARGET_FILE:granary> ${CMAKE_CURRENT_BINARY_DIR}/cli-work)
 set_tests_properties(cli PROPERTIES LABELS "unit;cli" TIMEOUT 300)
+
+# Tests of separate components, each registered from its own file.
+include(converters/tracking_tests.cmake OPTIONAL)
+include(formats/vtk_xml_tests.cmake OPTIONAL)
+include(store/store_tests.cmake)

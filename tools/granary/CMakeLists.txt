@@ -4,6 +4,8 @@ add_executable(granary
     generate_command.cpp
     demo_command.cpp
     info_command.cpp
+    store_info.cpp
+    convert_command.cpp
 )
-target_link_libraries(granary PRIVATE granary_generate granary_core CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(granary PRIVATE granary_generate granary_converters granary_store granary_core CLI11::CLI11 nlohmann_json::nlohmann_json)
 granary_target_warnings(granary)

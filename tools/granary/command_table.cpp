@@ -10,8 +10,9 @@ const std::vector<Command>& commands() {
     static const std::vector<Command> table{
         {"generate", "Write a sample DEM run (ribbon-blender, conveyor, spouted-bed) as EnSight",
          &setup_generate},
-        {"info", "Print what an EnSight run holds: steps, times, parts, particles, variables",
-         &setup_info},
+        {"convert", "Convert an EnSight run into a Granary store (--append for new steps)",
+         &setup_convert},
+        {"info", "Print what an EnSight run or a Granary store holds", &setup_info},
         {"demo", "Generate the demo data set and print its summary", &setup_demo},
     };
     return table;

@@ -32,5 +32,8 @@ std::string_view closest_command(std::string_view word);
 Action setup_generate(CLI::App& app);
 Action setup_demo(CLI::App& app);
 Action setup_info(CLI::App& app);
+Action setup_convert(CLI::App& app);
+Action setup_pathlines(CLI::App& app);
+Action setup_export(CLI::App& app);
 
 }  // namespace granary::cli

@@ -3,12 +3,14 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 
 #include "formats/ensight/ensight_run.h"
 #include "tools/granary/command_table.h"
+#include "tools/granary/store_info.h"
 
 namespace granary::cli {
 namespace {
@@ -69,9 +71,13 @@ struct PartSummary {
 Action setup_info(CLI::App& app) {
     auto path = std::make_shared<std::string>();
     auto json = std::make_shared<bool>(false);
-    app.add_option("case", *path, "The EnSight case file (.case or .encas)")->required();
+    app.add_option("input", *path, "An EnSight case file (.case or .encas) or a Granary store")
+        ->required();
     app.add_flag("--json", *json, "Print the same as JSON");
-    return [path, json]() {
+    return [path, json]() -> int {
+        if (std::filesystem::is_directory(*path)) {
+            return print_store_info(*path, *json);
+        }
         const auto run = EnsightRun::open(*path);
         const auto& c = run.definition();
         const auto first = run.load(0, {true, false, {}, false});

@@ -1,0 +1,15 @@
+find_package(zstd CONFIG REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
+add_library(granary_store
+    block_codec.cpp
+    chunk_file.cpp
+    chunk_builder.cpp
+    manifest.cpp
+    store_writer.cpp
+    store_reader.cpp
+)
+target_include_directories(granary_store PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(granary_store PUBLIC granary_core TBB::tbb
+    PRIVATE fmt::fmt nlohmann_json::nlohmann_json zstd::libzstd_shared PkgConfig::XXHASH)
+granary_target_warnings(granary_store)

@@ -1,0 +1,263 @@
+#include "formats/store/block_codec.h"
+
+#include <fmt/format.h>
+#include <xxhash.h>
+#include <zstd.h>
+
+#include <algorithm>
+#include <array>
+#include <cstring>
+
+#include "core/error.h"
+
+namespace granary::store {
+namespace {
+
+constexpr std::array<std::string_view, 7> kTypeNames = {"float32", "float64", "int32", "uint32",
+                                                        "int64",   "uint64",  "uint8"};
+constexpr std::array<std::string_view, 4> kCodecNames = {"raw", "shuffle-zstd",
+                                                         "delta-shuffle-zstd", "constant"};
+
+// Byte k of value i goes to k * n + i. Fixed element sizes let the compiler unroll the inner
+// loop; the shuffle runs over every byte a step loads.
+template <std::size_t E>
+void shuffle_fixed(const std::byte* in, std::byte* out, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) {
+        for (std::size_t k = 0; k < E; ++k) {
+            out[k * n + i] = in[i * E + k];
+        }
+    }
+}
+
+template <std::size_t E>
+void unshuffle_fixed(const std::byte* in, std::byte* out, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) {
+        for (std::size_t k = 0; k < E; ++k) {
+            out[i * E + k] = in[k * n + i];
+        }
+    }
+}
+
+void byte_shuffle(std::span<const std::byte> in, std::span<std::byte> out, std::size_t element) {
+    const std::size_t n = in.size() / element;
+    switch (element) {
+        case 1:
+            std::memcpy(out.data(), in.data(), n);
+            return;
+        case 4:
+            shuffle_fixed<4>(in.data(), out.data(), n);
+            return;
+        case 8:
+            shuffle_fixed<8>(in.data(), out.data(), n);
+            return;
+        default:
+            for (std::size_t i = 0; i < n; ++i) {
+                for (std::size_t k = 0; k < element; ++k) {
+                    out[k * n + i] = in[i * element + k];
+                }
+            }
+    }
+}
+
+void byte_unshuffle(std::span<const std::byte> in, std::span<std::byte> out, std::size_t element) {
+    const std::size_t n = in.size() / element;
+    switch (element) {
+        case 1:
+            std::memcpy(out.data(), in.data(), n);
+            return;
+        case 4:
+            unshuffle_fixed<4>(in.data(), out.data(), n);
+            return;
+        case 8:
+            unshuffle_fixed<8>(in.data(), out.data(), n);
+            return;
+        default:
+            for (std::size_t k = 0; k < element; ++k) {
+                for (std::size_t i = 0; i < n; ++i) {
+                    out[i * element + k] = in[k * n + i];
+                }
+            }
+    }
+}
+
+std::uint64_t load(const std::byte* p, std::size_t element) {
+    std::uint64_t v = 0;
+    std::memcpy(&v, p, element);  // little-endian hosts only (checked in CMake)
+    return v;
+}
+
+void store_value(std::byte* p, std::uint64_t v, std::size_t element) {
+    std::memcpy(p, &v, element);
+}
+
+// Wrapping differences of successive unsigned values of `element` bytes.
+std::vector<std::byte> delta(std::span<const std::byte> in, std::size_t element) {
+    std::vector<std::byte> out(in.size());
+    const std::uint64_t mask = element == 8 ? ~0ull : ((1ull << (8 * element)) - 1);
+    std::uint64_t previous = 0;
+    for (std::size_t i = 0; i < in.size(); i += element) {
+        const std::uint64_t v = load(in.data() + i, element);
+        store_value(out.data() + i, (v - previous) & mask, element);
+        previous = v;
+    }
+    return out;
+}
+
+void undelta(std::span<std::byte> values, std::size_t element) {
+    const std::uint64_t mask = element == 8 ? ~0ull : ((1ull << (8 * element)) - 1);
+    std::uint64_t previous = 0;
+    for (std::size_t i = 0; i < values.size(); i += element) {
+        previous = (previous + load(values.data() + i, element)) & mask;
+        store_value(values.data() + i, previous, element);
+    }
+}
+
+bool all_equal(std::span<const std::byte> raw, std::size_t element) {
+    for (std::size_t i = element; i < raw.size(); i += element) {
+        if (std::memcmp(raw.data() + i, raw.data(), element) != 0) {
+            return false;
+        }
+    }
+    return true;
+}
+
+std::vector<std::byte> zstd_compress(std::span<const std::byte> in, int level) {
+    std::vector<std::byte> out(ZSTD_compressBound(in.size()));
+    const std::size_t n = ZSTD_compress(out.data(), out.size(), in.data(), in.size(), level);
+    if (ZSTD_isError(n) != 0) {
+        throw ValueError(
+            fmt::format("zstd could not compress {} bytes: {}", in.size(), ZSTD_getErrorName(n)));
+    }
+    out.resize(n);
+    return out;
+}
+
+void zstd_decompress(std::span<const std::byte> in, std::span<std::byte> out) {
+    const std::size_t n = ZSTD_decompress(out.data(), out.size(), in.data(), in.size());
+    if (ZSTD_isError(n) != 0) {
+        throw ValueError(fmt::format("the block does not decompress: {}", ZSTD_getErrorName(n)));
+    }
+    if (n != out.size()) {
+        throw ValueError(
+            fmt::format("the block decompresses to {} bytes, expected {}", n, out.size()));
+    }
+}
+
+void check_element(std::size_t size, std::size_t element) {
+    if (element < 1 || element > 8 || size % element != 0) {
+        throw ValueError(
+            fmt::format("a block of {} bytes is not made of {}-byte values", size, element));
+    }
+}
+
+}  // namespace
+
+std::size_t value_size(ValueType type) {
+    switch (type) {
+        case ValueType::float32:
+        case ValueType::int32:
+        case ValueType::uint32:
+            return 4;
+        case ValueType::float64:
+        case ValueType::int64:
+        case ValueType::uint64:
+            return 8;
+        case ValueType::uint8:
+            return 1;
+    }
+    return 0;
+}
+
+std::string_view value_type_name(ValueType type) {
+    return kTypeNames.at(static_cast<std::size_t>(type));
+}
+
+std::optional<ValueType> value_type_from_name(std::string_view name) {
+    for (std::size_t i = 0; i < kTypeNames.size(); ++i) {
+        if (kTypeNames[i] == name) {
+            return static_cast<ValueType>(i);
+        }
+    }
+    return std::nullopt;
+}
+
+std::string_view codec_name(Codec codec) {
+    return kCodecNames.at(static_cast<std::size_t>(codec));
+}
+
+std::optional<Codec> codec_from_name(std::string_view name) {
+    for (std::size_t i = 0; i < kCodecNames.size(); ++i) {
+        if (kCodecNames[i] == name) {
+            return static_cast<Codec>(i);
+        }
+    }
+    return std::nullopt;
+}
+
+EncodedBlock encode_block(std::span<const std::byte> raw, std::size_t element_size, Codec preferred,
+                          int level) {
+    check_element(raw.size(), element_size);
+    EncodedBlock b;
+    if (!raw.empty() && raw.size() > element_size && all_equal(raw, element_size)) {
+        b.codec = Codec::constant;
+        b.bytes.assign(raw.begin(), raw.begin() + static_cast<std::ptrdiff_t>(element_size));
+        return b;
+    }
+    if (preferred == Codec::shuffle_zstd || preferred == Codec::delta_shuffle_zstd) {
+        std::vector<std::byte> shuffled(raw.size());
+        if (preferred == Codec::delta_shuffle_zstd) {
+            byte_shuffle(delta(raw, element_size), shuffled, element_size);
+        } else {
+            byte_shuffle(raw, shuffled, element_size);
+        }
+        auto packed = zstd_compress(shuffled, level);
+        if (packed.size() * 10 <= raw.size() * 9) {
+            b.codec = preferred;
+            b.bytes = std::move(packed);
+            return b;
+        }
+    }
+    b.codec = Codec::raw;
+    b.bytes.assign(raw.begin(), raw.end());
+    return b;
+}
+
+void decode_block(Codec codec, std::span<const std::byte> stored, std::span<std::byte> out,
+                  std::size_t element_size) {
+    check_element(out.size(), element_size);
+    switch (codec) {
+        case Codec::raw:
+            if (stored.size() != out.size()) {
+                throw ValueError(
+                    fmt::format("a raw block of {} bytes, expected {}", stored.size(), out.size()));
+            }
+            std::memcpy(out.data(), stored.data(), out.size());
+            return;
+        case Codec::constant:
+            if (stored.size() != element_size) {
+                throw ValueError(fmt::format("a constant block of {} bytes, expected {}",
+                                             stored.size(), element_size));
+            }
+            for (std::size_t i = 0; i < out.size(); i += element_size) {
+                std::memcpy(out.data() + i, stored.data(), element_size);
+            }
+            return;
+        case Codec::shuffle_zstd:
+        case Codec::delta_shuffle_zstd: {
+            std::vector<std::byte> shuffled(out.size());
+            zstd_decompress(stored, shuffled);
+            byte_unshuffle(shuffled, out, element_size);
+            if (codec == Codec::delta_shuffle_zstd) {
+                undelta(out, element_size);
+            }
+            return;
+        }
+    }
+    throw ValueError(fmt::format("unknown codec {}", static_cast<int>(codec)));
+}
+
+std::uint64_t checksum(std::span<const std::byte> bytes) {
+    return XXH3_64bits(bytes.data(), bytes.size());
+}
+
+}  // namespace granary::store

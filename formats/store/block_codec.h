@@ -1,0 +1,63 @@
+#pragma once
+// How a column block's bytes are stored in a chunk file: the value types a column can hold and
+// the lossless codecs, chosen per block (docs/store-format.md §Codecs).
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string_view>
+#include <vector>
+
+namespace granary::store {
+
+enum class ValueType : std::uint8_t {
+    float32 = 0,
+    float64 = 1,
+    int32 = 2,
+    uint32 = 3,
+    int64 = 4,
+    uint64 = 5,
+    uint8 = 6,
+};
+
+enum class Codec : std::uint8_t {
+    /// The bytes as they are: the only codec that lets a reader take single rows without
+    /// decoding the block.
+    raw = 0,
+    /// Byte shuffle (byte k of every value together) then zstd: floats whose sign and exponent
+    /// bytes repeat compress well.
+    shuffle_zstd = 1,
+    /// Integer differences of successive values, then shuffle and zstd: sorted IDs.
+    delta_shuffle_zstd = 2,
+    /// Every value the same: stored once.
+    constant = 3,
+};
+
+[[nodiscard]] std::size_t value_size(ValueType type);
+[[nodiscard]] std::string_view value_type_name(ValueType type);
+[[nodiscard]] std::optional<ValueType> value_type_from_name(std::string_view name);
+[[nodiscard]] std::string_view codec_name(Codec codec);
+[[nodiscard]] std::optional<Codec> codec_from_name(std::string_view name);
+
+struct EncodedBlock {
+    Codec codec = Codec::raw;
+    std::vector<std::byte> bytes;
+};
+
+/// Encodes `raw` (whole values of `element_size` bytes, 1 to 8) with `preferred`, or with
+/// `constant` when every value is the same, or `raw` when the codec saves less than 10 %
+/// (raw blocks stay readable row by row). `level` is zstd's.
+[[nodiscard]] EncodedBlock encode_block(std::span<const std::byte> raw, std::size_t element_size,
+                                        Codec preferred, int level = 1);
+
+/// Decodes `stored` into `out`, whose size is the block's raw size. Throws ValueError when the
+/// bytes do not decode to exactly that size (a corrupt block whose checksum still matched, or a
+/// reader bug: never silently short).
+void decode_block(Codec codec, std::span<const std::byte> stored, std::span<std::byte> out,
+                  std::size_t element_size);
+
+/// XXH3 64-bit hash (seed 0) of `bytes`: the checksum of every block, directory and header.
+[[nodiscard]] std::uint64_t checksum(std::span<const std::byte> bytes);
+
+}  // namespace granary::store

@@ -1,0 +1,404 @@
+#include "formats/store/chunk_file.h"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cerrno>
+#include <cstring>
+
+#include "core/error.h"
+
+namespace granary::store {
+
+static_assert(std::endian::native == std::endian::little,
+              "the store is little-endian and written with memcpy");
+
+namespace {
+
+constexpr std::size_t kEntryFixedSize = 48;
+constexpr std::size_t kMaxNameLength = 4096;
+
+template <typename T>
+void put(std::vector<std::byte>& out, T v) {
+    const auto* p = reinterpret_cast<const std::byte*>(&v);
+    out.insert(out.end(), p, p + sizeof(T));
+}
+
+template <typename T>
+T get(std::span<const std::byte> in, std::size_t at) {
+    T v;
+    std::memcpy(&v, in.data() + at, sizeof(T));
+    return v;
+}
+
+std::string os_error() {
+    return std::strerror(errno);
+}
+
+void write_all(int fd, const void* data, std::size_t n, std::uint64_t offset,
+               const std::filesystem::path& path) {
+    const auto* p = static_cast<const char*>(data);
+    while (n > 0) {
+        const auto w = ::pwrite(fd, p, n, static_cast<off_t>(offset));
+        if (w < 0) {
+            if (errno == EINTR) {
+                continue;
+            }
+            throw IoError(fmt::format("cannot write '{}': {}", path.string(), os_error()));
+        }
+        p += w;
+        n -= static_cast<std::size_t>(w);
+        offset += static_cast<std::uint64_t>(w);
+    }
+}
+
+void read_all(int fd, void* data, std::size_t n, std::uint64_t offset,
+              const std::filesystem::path& path) {
+    auto* p = static_cast<char*>(data);
+    while (n > 0) {
+        const auto r = ::pread(fd, p, n, static_cast<off_t>(offset));
+        if (r < 0 && errno == EINTR) {
+            continue;
+        }
+        if (r <= 0) {
+            throw FormatError(path.string(), std::nullopt, offset,
+                              r == 0 ? fmt::format("the file ends: {} more bytes expected", n)
+                                     : fmt::format("cannot read: {}", os_error()));
+        }
+        p += r;
+        n -= static_cast<std::size_t>(r);
+        offset += static_cast<std::uint64_t>(r);
+    }
+}
+
+std::vector<std::byte> encode_directory(const std::vector<BlockEntry>& entries) {
+    std::vector<std::byte> out;
+    put<std::uint32_t>(out, static_cast<std::uint32_t>(entries.size()));
+    for (const auto& e : entries) {
+        put<std::uint16_t>(out, static_cast<std::uint16_t>(e.key.kind));
+        put<std::uint8_t>(out, static_cast<std::uint8_t>(e.codec));
+        put<std::uint8_t>(out, static_cast<std::uint8_t>(e.type));
+        put<std::uint8_t>(out, e.components);
+        put<std::uint8_t>(out, 0);
+        put<std::uint16_t>(out, static_cast<std::uint16_t>(e.key.name.size()));
+        put<std::uint32_t>(out, e.key.step);
+        put<std::uint32_t>(out, e.key.index);
+        put<std::uint64_t>(out, e.offset);
+        put<std::uint64_t>(out, e.stored_size);
+        put<std::uint64_t>(out, e.raw_size);
+        put<std::uint64_t>(out, e.hash);
+        const auto* name = reinterpret_cast<const std::byte*>(e.key.name.data());
+        out.insert(out.end(), name, name + e.key.name.size());
+    }
+    return out;
+}
+
+std::array<std::byte, kChunkHeaderSize> encode_header(const ChunkHeader& h) {
+    std::vector<std::byte> out;
+    out.insert(out.end(), reinterpret_cast<const std::byte*>(kChunkMagic),
+               reinterpret_cast<const std::byte*>(kChunkMagic) + 8);
+    put<std::uint32_t>(out, kChunkFormatVersion);
+    put<std::uint32_t>(out, 0);
+    put<std::uint64_t>(out, h.directory_offset);
+    put<std::uint64_t>(out, h.directory_size);
+    put<std::uint64_t>(out, h.directory_hash);
+    put<std::uint64_t>(out, 0);
+    put<std::uint64_t>(out, 0);
+    put<std::uint64_t>(out, checksum(out));
+    std::array<std::byte, kChunkHeaderSize> a{};
+    std::copy(out.begin(), out.end(), a.begin());
+    return a;
+}
+
+bool known_kind(std::uint16_t k) {
+    return k >= 1 && k <= 11;
+}
+
+}  // namespace
+
+std::string_view block_kind_name(BlockKind kind) {
+    switch (kind) {
+        case BlockKind::sorted_ids:
+            return "sorted ids";
+        case BlockKind::sorted_rows:
+            return "sorted rows";
+        case BlockKind::presence:
+            return "presence";
+        case BlockKind::brick_bounds:
+            return "brick bounds";
+        case BlockKind::brick_counts:
+            return "brick counts";
+        case BlockKind::column:
+            return "column";
+        case BlockKind::part_coordinates:
+            return "part coordinates";
+        case BlockKind::part_node_values:
+            return "part node values";
+        case BlockKind::part_element_values:
+            return "part element values";
+        case BlockKind::part_elements:
+            return "part elements";
+        case BlockKind::id_fences:
+            return "id fences";
+    }
+    return "unknown";
+}
+
+ChunkHeader parse_header(std::span<const std::byte> bytes) {
+    if (bytes.size() < kChunkHeaderSize) {
+        throw ValueError(fmt::format("the header needs {} bytes, the file has {}", kChunkHeaderSize,
+                                     bytes.size()));
+    }
+    if (std::memcmp(bytes.data(), kChunkMagic, 8) != 0) {
+        throw ValueError("no chunk magic number 'GRANCHNK' at the start: not a Granary chunk");
+    }
+    const auto version = get<std::uint32_t>(bytes, 8);
+    if (version != kChunkFormatVersion) {
+        throw ValueError(fmt::format("chunk format version {}, this reader reads version {}",
+                                     version, kChunkFormatVersion));
+    }
+    if (get<std::uint64_t>(bytes, 56) != checksum(bytes.first(56))) {
+        throw ValueError("the header fails its checksum");
+    }
+    return {get<std::uint64_t>(bytes, 16), get<std::uint64_t>(bytes, 24),
+            get<std::uint64_t>(bytes, 32)};
+}
+
+std::vector<BlockEntry> parse_directory(std::span<const std::byte> bytes, std::uint64_t data_end) {
+    if (bytes.size() < 4) {
+        throw ValueError("the directory is shorter than its entry count");
+    }
+    const auto count = get<std::uint32_t>(bytes, 0);
+    if (count > (bytes.size() - 4) / kEntryFixedSize) {
+        throw ValueError(
+            fmt::format("the directory claims {} entries but holds {} bytes", count, bytes.size()));
+    }
+    std::vector<BlockEntry> entries;
+    entries.reserve(count);
+    std::size_t at = 4;
+    for (std::uint32_t i = 0; i < count; ++i) {
+        if (at + kEntryFixedSize > bytes.size()) {
+            throw ValueError(fmt::format("directory entry {} is cut off", i));
+        }
+        BlockEntry e;
+        const auto kind = get<std::uint16_t>(bytes, at);
+        const auto codec = get<std::uint8_t>(bytes, at + 2);
+        const auto type = get<std::uint8_t>(bytes, at + 3);
+        e.components = get<std::uint8_t>(bytes, at + 4);
+        const auto name_length = get<std::uint16_t>(bytes, at + 6);
+        e.key.step = get<std::uint32_t>(bytes, at + 8);
+        e.key.index = get<std::uint32_t>(bytes, at + 12);
+        e.offset = get<std::uint64_t>(bytes, at + 16);
+        e.stored_size = get<std::uint64_t>(bytes, at + 24);
+        e.raw_size = get<std::uint64_t>(bytes, at + 32);
+        e.hash = get<std::uint64_t>(bytes, at + 40);
+        at += kEntryFixedSize;
+        if (!known_kind(kind) || codec > 3 || type > 6 || e.components == 0 ||
+            name_length > kMaxNameLength || at + name_length > bytes.size()) {
+            throw ValueError(fmt::format("directory entry {} is malformed", i));
+        }
+        e.key.kind = static_cast<BlockKind>(kind);
+        e.codec = static_cast<Codec>(codec);
+        e.type = static_cast<ValueType>(type);
+        e.key.name.assign(reinterpret_cast<const char*>(bytes.data() + at), name_length);
+        at += name_length;
+        const auto element = value_size(e.type);
+        if (e.offset < kChunkHeaderSize || e.offset > data_end ||
+            e.stored_size > data_end - e.offset || e.raw_size % element != 0 ||
+            (e.codec == Codec::raw && e.stored_size != e.raw_size) ||
+            (e.codec == Codec::constant && e.stored_size != element)) {
+            throw ValueError(fmt::format(
+                "directory entry {} ({} '{}', step {}, index {}) has impossible sizes: offset "
+                "{}, {} stored bytes, {} raw bytes",
+                i, block_kind_name(e.key.kind), e.key.name, e.key.step, e.key.index, e.offset,
+                e.stored_size, e.raw_size));
+        }
+        entries.push_back(std::move(e));
+    }
+    if (at != bytes.size()) {
+        throw ValueError(
+            fmt::format("{} bytes follow the directory's last entry", bytes.size() - at));
+    }
+    std::sort(entries.begin(), entries.end(),
+              [](const BlockEntry& a, const BlockEntry& b) { return a.key < b.key; });
+    for (std::size_t i = 1; i < entries.size(); ++i) {
+        if (entries[i].key == entries[i - 1].key) {
+            throw ValueError(
+                fmt::format("the directory names block {} '{}' (step {}, index {}) twice",
+                            block_kind_name(entries[i].key.kind), entries[i].key.name,
+                            entries[i].key.step, entries[i].key.index));
+        }
+    }
+    return entries;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+ChunkWriter::ChunkWriter(std::filesystem::path path)
+    : path_(std::move(path)),
+      temporary_(path_.parent_path() /
+                 fmt::format(".{}.tmp-{}", path_.filename().string(), ::getpid())) {
+    fd_ = ::open(temporary_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd_ < 0) {
+        throw IoError(fmt::format("cannot create '{}': {}", temporary_.string(), os_error()));
+    }
+}
+
+ChunkWriter::~ChunkWriter() {
+    if (fd_ >= 0) {
+        ::close(fd_);
+    }
+    if (!finished_) {
+        std::error_code ignored;
+        std::filesystem::remove(temporary_, ignored);
+    }
+}
+
+void ChunkWriter::add(BlockKey key, ValueType type, std::uint8_t components, std::uint64_t raw_size,
+                      const EncodedBlock& block) {
+    if (key.name.size() > kMaxNameLength) {
+        throw ValueError(fmt::format("block name '{}…' is longer than {} bytes",
+                                     key.name.substr(0, 40), kMaxNameLength));
+    }
+    BlockEntry e;
+    e.key = std::move(key);
+    e.codec = block.codec;
+    e.type = type;
+    e.components = components;
+    e.offset = offset_;
+    e.stored_size = block.bytes.size();
+    e.raw_size = raw_size;
+    e.hash = checksum(block.bytes);
+    write_all(fd_, block.bytes.data(), block.bytes.size(), offset_, temporary_);
+    offset_ += block.bytes.size();
+    raw_bytes_ += raw_size;
+    entries_.push_back(std::move(e));
+}
+
+ChunkSeal ChunkWriter::finish() {
+    const auto directory = encode_directory(entries_);
+    ChunkHeader h{offset_, directory.size(), checksum(directory)};
+    write_all(fd_, directory.data(), directory.size(), offset_, temporary_);
+    const auto header = encode_header(h);
+    write_all(fd_, header.data(), header.size(), 0, temporary_);
+    // On disk before the rename, so a crash never leaves a renamed file with missing blocks.
+    if (::fsync(fd_) != 0) {
+        throw IoError(fmt::format("cannot flush '{}': {}", temporary_.string(), os_error()));
+    }
+    ::close(fd_);
+    fd_ = -1;
+    std::error_code ec;
+    std::filesystem::rename(temporary_, path_, ec);
+    if (ec) {
+        throw IoError(fmt::format("cannot rename '{}' to '{}': {}", temporary_.string(),
+                                  path_.string(), ec.message()));
+    }
+    finished_ = true;
+    return {offset_ + directory.size(), h.directory_hash, raw_bytes_};
+}
+
+// ---------------------------------------------------------------------------------------------
+
+ChunkReader::ChunkReader(std::filesystem::path path, const ChunkSeal& seal)
+    : path_(std::move(path)) {
+    fd_ = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd_ < 0) {
+        throw IoError(fmt::format("cannot open chunk '{}': {}", path_.string(), os_error()));
+    }
+    struct stat st {};
+    if (::fstat(fd_, &st) != 0) {
+        throw IoError(fmt::format("cannot stat chunk '{}': {}", path_.string(), os_error()));
+    }
+    size_ = static_cast<std::uint64_t>(st.st_size);
+    if (size_ != seal.bytes) {
+        ::close(fd_);
+        throw FormatError(
+            path_.string(), std::nullopt, std::nullopt,
+            fmt::format("the chunk has {} bytes, the manifest lists {}", size_, seal.bytes));
+    }
+    try {
+        std::array<std::byte, kChunkHeaderSize> header{};
+        read_all(fd_, header.data(), header.size(), 0, path_);
+        ChunkHeader h;
+        try {
+            h = parse_header(header);
+        } catch (const ValueError& e) {
+            throw FormatError(path_.string(), std::nullopt, 0, e.what());
+        }
+        if (h.directory_offset < kChunkHeaderSize || h.directory_offset > size_ ||
+            h.directory_size != size_ - h.directory_offset) {
+            throw FormatError(path_.string(), std::nullopt, 16,
+                              fmt::format("the directory ({} bytes at {}) does not end the {}-byte "
+                                          "file",
+                                          h.directory_size, h.directory_offset, size_));
+        }
+        if (h.directory_hash != seal.directory_hash) {
+            throw FormatError(path_.string(), std::nullopt, 32,
+                              "the directory checksum is not the one the manifest lists");
+        }
+        std::vector<std::byte> directory(h.directory_size);
+        read_all(fd_, directory.data(), directory.size(), h.directory_offset, path_);
+        if (checksum(directory) != h.directory_hash) {
+            throw FormatError(path_.string(), std::nullopt, h.directory_offset,
+                              "the directory fails its checksum");
+        }
+        try {
+            entries_ = parse_directory(directory, h.directory_offset);
+        } catch (const ValueError& e) {
+            throw FormatError(path_.string(), std::nullopt, h.directory_offset, e.what());
+        }
+    } catch (...) {
+        ::close(fd_);
+        throw;
+    }
+}
+
+ChunkReader::~ChunkReader() {
+    ::close(fd_);
+}
+
+const BlockEntry* ChunkReader::find(const BlockKey& key) const {
+    const auto it =
+        std::lower_bound(entries_.begin(), entries_.end(), key,
+                         [](const BlockEntry& e, const BlockKey& k) { return e.key < k; });
+    return it != entries_.end() && it->key == key ? &*it : nullptr;
+}
+
+void ChunkReader::read(const BlockEntry& entry, std::span<std::byte> out) const {
+    if (out.size() != entry.raw_size) {
+        throw ValueError(fmt::format("block '{}' holds {} bytes, {} asked for", entry.key.name,
+                                     entry.raw_size, out.size()));
+    }
+    auto describe = [&] {
+        return fmt::format("{} block '{}' (step {} of the chunk, index {})",
+                           block_kind_name(entry.key.kind), entry.key.name, entry.key.step,
+                           entry.key.index);
+    };
+    // A raw block is read straight into `out`; others through a buffer of their stored size.
+    std::vector<std::byte> buffer;
+    std::span<std::byte> stored = out;
+    if (entry.codec != Codec::raw) {
+        buffer.resize(entry.stored_size);
+        stored = buffer;
+    }
+    read_all(fd_, stored.data(), stored.size(), entry.offset, path_);
+    if (checksum(stored) != entry.hash) {
+        throw FormatError(path_.string(), std::nullopt, entry.offset,
+                          fmt::format("{} fails its checksum: the file is damaged", describe()));
+    }
+    if (entry.codec != Codec::raw) {
+        try {
+            decode_block(entry.codec, stored, out, value_size(entry.type));
+        } catch (const ValueError& e) {
+            throw FormatError(path_.string(), std::nullopt, entry.offset,
+                              fmt::format("{}: {}", describe(), e.what()));
+        }
+    }
+}
+
+}  // namespace granary::store

@@ -1,0 +1,145 @@
+#pragma once
+// A chunk file: a 64-byte header, blocks back to back, and a directory at the end naming every
+// block (what it holds, codec, sizes, checksum). Written under a temporary name and renamed into
+// place when complete; read block by block, each checked against its checksum before it is
+// decoded (docs/store-format.md §Chunk files).
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "formats/store/block_codec.h"
+
+namespace granary::store {
+
+inline constexpr char kChunkMagic[8] = {'G', 'R', 'A', 'N', 'C', 'H', 'N', 'K'};
+inline constexpr std::uint32_t kChunkFormatVersion = 1;
+inline constexpr std::size_t kChunkHeaderSize = 64;
+
+/// What a block holds.
+enum class BlockKind : std::uint16_t {
+    sorted_ids = 1,        ///< chunk-wide: the chunk's particle IDs, ascending (uint64)
+    sorted_rows = 2,       ///< chunk-wide: the row of each sorted ID (uint32)
+    presence = 3,          ///< per step: 1 per row present, 0 absent (uint8); only if some absent
+    brick_bounds = 4,      ///< per step: min x y z, max x y z of each brick (float32 × 6)
+    brick_counts = 5,      ///< per step: particles present in each brick (uint32)
+    column = 6,            ///< per step and brick: an attribute's values (name: the attribute)
+    part_coordinates = 7,  ///< per step and part: x y z per node (float32 × 3)
+    part_node_values = 8,  ///< per step and part: a node variable (name: the variable)
+    part_element_values = 9,  ///< per step and part: an element variable (name: the variable)
+    part_elements = 10,       ///< topology: a part's element block (name: "<block>/<type>/<array>")
+    id_fences = 11,           ///< chunk-wide: the first ID of each sorted_ids block (uint64)
+};
+
+[[nodiscard]] std::string_view block_kind_name(BlockKind kind);
+
+/// A block's identity within its chunk: `step` is the step's index within the chunk (0 for
+/// chunk-wide blocks), `index` the brick or part.
+struct BlockKey {
+    BlockKind kind = BlockKind::column;
+    std::uint32_t step = 0;
+    std::uint32_t index = 0;
+    std::string name;
+
+    friend auto operator<=>(const BlockKey&, const BlockKey&) = default;
+};
+
+struct BlockEntry {
+    BlockKey key;
+    Codec codec = Codec::raw;
+    ValueType type = ValueType::float32;
+    std::uint8_t components = 1;
+    std::uint64_t offset = 0;
+    std::uint64_t stored_size = 0;
+    std::uint64_t raw_size = 0;
+    std::uint64_t hash = 0;  ///< checksum of the stored bytes
+
+    [[nodiscard]] std::uint64_t values() const { return raw_size / value_size(type); }
+};
+
+/// What the manifest records of a written chunk, so a reader can tell the file is the one the
+/// manifest lists before trusting any of it.
+struct ChunkSeal {
+    std::uint64_t bytes = 0;
+    std::uint64_t directory_hash = 0;
+    std::uint64_t raw_bytes = 0;  ///< the blocks' decoded sizes together
+};
+
+/// Writes one chunk file. Blocks are appended in any order; finish() writes the directory and
+/// header, flushes to disk and renames the file to its final name.
+class ChunkWriter {
+  public:
+    explicit ChunkWriter(std::filesystem::path path);
+    ~ChunkWriter();
+    ChunkWriter(const ChunkWriter&) = delete;
+    ChunkWriter& operator=(const ChunkWriter&) = delete;
+
+    /// Appends an already encoded block (encode_block may run in parallel beforehand).
+    void add(BlockKey key, ValueType type, std::uint8_t components, std::uint64_t raw_size,
+             const EncodedBlock& block);
+    /// Encodes and appends `values`.
+    template <typename T>
+    void add_values(BlockKey key, ValueType type, std::uint8_t components,
+                    std::span<const T> values, Codec preferred) {
+        const auto bytes = std::as_bytes(values);
+        add(std::move(key), type, components, bytes.size(),
+            encode_block(bytes, value_size(type), preferred));
+    }
+    ChunkSeal finish();
+
+  private:
+    std::filesystem::path path_;
+    std::filesystem::path temporary_;
+    int fd_ = -1;
+    std::uint64_t offset_ = kChunkHeaderSize;
+    std::uint64_t raw_bytes_ = 0;
+    std::vector<BlockEntry> entries_;
+    bool finished_ = false;
+};
+
+/// Reads blocks of one chunk file.
+class ChunkReader {
+  public:
+    /// Opens `path` and checks its header and directory against `seal` (from the manifest):
+    /// throws FormatError naming the file and what does not match.
+    ChunkReader(std::filesystem::path path, const ChunkSeal& seal);
+    ~ChunkReader();
+    ChunkReader(const ChunkReader&) = delete;
+    ChunkReader& operator=(const ChunkReader&) = delete;
+
+    [[nodiscard]] const std::filesystem::path& path() const { return path_; }
+    [[nodiscard]] const std::vector<BlockEntry>& entries() const { return entries_; }
+    /// The entry for `key`, or nullptr.
+    [[nodiscard]] const BlockEntry* find(const BlockKey& key) const;
+    /// Reads, checks and decodes `entry` into `out` (entry.raw_size bytes). Throws FormatError
+    /// naming the file, the byte offset and the block when the checksum does not match.
+    void read(const BlockEntry& entry, std::span<std::byte> out) const;
+    template <typename T>
+    std::vector<T> read_values(const BlockEntry& entry) const {
+        std::vector<T> v(entry.raw_size / sizeof(T));
+        read(entry, std::as_writable_bytes(std::span<T>(v)));
+        return v;
+    }
+
+  private:
+    std::filesystem::path path_;
+    int fd_ = -1;
+    std::uint64_t size_ = 0;
+    std::vector<BlockEntry> entries_;  // sorted by key
+};
+
+/// Parses a directory (for the fuzzer and the reader): throws ValueError on malformed bytes.
+std::vector<BlockEntry> parse_directory(std::span<const std::byte> bytes, std::uint64_t data_end);
+/// Parses a chunk header: the directory's offset, size and hash.
+struct ChunkHeader {
+    std::uint64_t directory_offset = 0;
+    std::uint64_t directory_size = 0;
+    std::uint64_t directory_hash = 0;
+};
+ChunkHeader parse_header(std::span<const std::byte> bytes);
+
+}  // namespace granary::store

@@ -1,0 +1,428 @@
+#include "formats/store/manifest.h"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "core/error.h"
+
+namespace granary::store {
+
+using nlohmann::json;
+
+namespace {
+
+std::string hex(std::uint64_t v) {
+    return fmt::format("{:016x}", v);
+}
+
+// Reads values out of the JSON tree, naming the JSON path of whatever is wrong.
+class Reader {
+  public:
+    explicit Reader(std::string file) : file_(std::move(file)) {}
+
+    [[noreturn]] void fail(const std::string& where, const std::string& what) const {
+        throw FormatError(file_, std::nullopt, std::nullopt,
+                          fmt::format("manifest {}: {}", where.empty() ? "/" : where, what));
+    }
+
+    const json& member(const json& j, const std::string& where, const char* key) const {
+        if (!j.is_object()) {
+            fail(where, "expected an object");
+        }
+        const auto it = j.find(key);
+        if (it == j.end()) {
+            fail(where, fmt::format("'{}' is missing", key));
+        }
+        return *it;
+    }
+
+    const json& array(const json& j, const std::string& where, const char* key) const {
+        const auto& a = member(j, where, key);
+        if (!a.is_array()) {
+            fail(where + "/" + key, "expected an array");
+        }
+        return a;
+    }
+
+    std::string string(const json& j, const std::string& where, const char* key) const {
+        const auto& v = member(j, where, key);
+        if (!v.is_string()) {
+            fail(where + "/" + key, "expected a string");
+        }
+        return v.get<std::string>();
+    }
+
+    std::uint64_t unsigned_int(const json& j, const std::string& where, const char* key) const {
+        const auto& v = member(j, where, key);
+        if (!v.is_number_unsigned() && !(v.is_number_integer() && v.get<std::int64_t>() >= 0)) {
+            fail(where + "/" + key, "expected a non-negative integer");
+        }
+        return v.get<std::uint64_t>();
+    }
+
+    std::int64_t integer(const json& j, const std::string& where, const char* key) const {
+        const auto& v = member(j, where, key);
+        if (!v.is_number_integer()) {
+            fail(where + "/" + key, "expected an integer");
+        }
+        return v.get<std::int64_t>();
+    }
+
+    double number(const json& j, const std::string& where, const char* key) const {
+        const auto& v = member(j, where, key);
+        if (!v.is_number()) {
+            fail(where + "/" + key, "expected a number");
+        }
+        return v.get<double>();
+    }
+
+    std::uint64_t hash(const json& j, const std::string& where, const char* key) const {
+        const auto s = string(j, where, key);
+        if (s.size() != 16 || s.find_first_not_of("0123456789abcdef") != std::string::npos) {
+            fail(where + "/" + key, "expected 16 lower-case hex digits");
+        }
+        return std::stoull(s, nullptr, 16);
+    }
+
+    std::vector<double> numbers(const json& j, const std::string& where, const char* key) const {
+        const auto& a = array(j, where, key);
+        std::vector<double> out;
+        for (const auto& v : a) {
+            if (!v.is_number()) {
+                fail(where + "/" + key, "expected numbers");
+            }
+            out.push_back(v.get<double>());
+        }
+        return out;
+    }
+
+  private:
+    std::string file_;
+};
+
+std::string os_error() {
+    return std::strerror(errno);
+}
+
+}  // namespace
+
+std::uint64_t Manifest::raw_bytes() const {
+    std::uint64_t n = 0;
+    for (const auto& c : chunks) {
+        n += c.seal.raw_bytes;
+    }
+    return n;
+}
+
+std::uint64_t Manifest::stored_bytes() const {
+    std::uint64_t n = 0;
+    for (const auto& c : chunks) {
+        n += c.seal.bytes;
+    }
+    return n;
+}
+
+const AttributeInfo* Manifest::attribute(const std::string& name) const {
+    for (const auto& a : attributes) {
+        if (a.name == name) {
+            return &a;
+        }
+    }
+    return nullptr;
+}
+
+std::string manifest_to_json(const Manifest& m) {
+    json j;
+    j["format"] = "granary-store";
+    j["format_version"] = m.format_version;
+    j["generator"] = m.generator;
+    j["source"] = {
+        {"path", m.source.path}, {"format", m.source.format}, {"encoding", m.source.encoding}};
+    j["brick_rows"] = m.brick_rows;
+    j["steps_per_chunk"] = m.steps_per_chunk;
+    j["ids"] = {{"source", m.ids.source}, {"variable", m.ids.variable},
+                {"min", m.ids.min},       {"max", m.ids.max},
+                {"linked", m.ids.linked}, {"ambiguous", m.ids.ambiguous},
+                {"born", m.ids.born},     {"ended", m.ids.ended}};
+    j["attributes"] = json::array();
+    for (const auto& a : m.attributes) {
+        j["attributes"].push_back({{"name", a.name},
+                                   {"type", value_type_name(a.type)},
+                                   {"components", a.components},
+                                   {"codec", codec_name(a.codec)},
+                                   {"min", a.min},
+                                   {"max", a.max}});
+    }
+    j["part_variables"] = json::array();
+    for (const auto& v : m.part_variables) {
+        j["part_variables"].push_back({{"name", v.name},
+                                       {"components", v.components},
+                                       {"location", v.per_element ? "element" : "node"}});
+    }
+    j["topologies"] = json::array();
+    for (const auto& t : m.topologies) {
+        json parts = json::array();
+        for (const auto& p : t.parts) {
+            json elements = json::array();
+            for (const auto& e : p.elements) {
+                elements.push_back({{"type", e.type}, {"count", e.count}});
+            }
+            parts.push_back({{"number", p.number},
+                             {"name", p.name},
+                             {"nodes", p.nodes},
+                             {"elements", elements}});
+        }
+        j["topologies"].push_back({{"chunk", t.chunk}, {"index", t.index}, {"parts", parts}});
+    }
+    j["chunks"] = json::array();
+    for (const auto& c : m.chunks) {
+        j["chunks"].push_back({{"file", c.file},
+                               {"first_step", c.first_step},
+                               {"steps", c.steps},
+                               {"rows", c.rows},
+                               {"bytes", c.seal.bytes},
+                               {"raw_bytes", c.seal.raw_bytes},
+                               {"directory_hash", hex(c.seal.directory_hash)}});
+    }
+    j["steps"] = json::array();
+    for (const auto& s : m.steps) {
+        json step = {{"time", s.time},
+                     {"particles", s.particles},
+                     {"chunk", s.chunk},
+                     {"index", s.index},
+                     {"topology", s.topology}};
+        step["bounds"] = s.bounds ? json(*s.bounds) : json(nullptr);
+        j["steps"].push_back(step);
+    }
+    j["raw_bytes"] = m.raw_bytes();
+    j["stored_bytes"] = m.stored_bytes();
+    return j.dump(2) + "\n";
+}
+
+Manifest manifest_from_json(std::string_view text, const std::string& file) {
+    json j;
+    try {
+        j = json::parse(text);
+    } catch (const json::parse_error& e) {
+        throw FormatError(file, std::nullopt, e.byte > 0 ? e.byte - 1 : 0,
+                          fmt::format("the manifest is not valid JSON: {}", e.what()));
+    }
+    const Reader r(file);
+    if (r.string(j, "", "format") != "granary-store") {
+        r.fail("/format", "expected \"granary-store\"");
+    }
+    Manifest m;
+    const auto version = r.unsigned_int(j, "", "format_version");
+    if (version != kStoreFormatVersion) {
+        r.fail("/format_version", fmt::format("store format version {}, this reader reads {}",
+                                              version, kStoreFormatVersion));
+    }
+    m.generator = r.string(j, "", "generator");
+    const auto& src = r.member(j, "", "source");
+    m.source = {r.string(src, "/source", "path"), r.string(src, "/source", "format"),
+                r.string(src, "/source", "encoding")};
+    m.brick_rows = static_cast<std::uint32_t>(r.unsigned_int(j, "", "brick_rows"));
+    m.steps_per_chunk = static_cast<std::uint32_t>(r.unsigned_int(j, "", "steps_per_chunk"));
+    if (m.brick_rows == 0 || m.steps_per_chunk == 0) {
+        r.fail("/brick_rows", "brick_rows and steps_per_chunk must be positive");
+    }
+    const auto& ids = r.member(j, "", "ids");
+    m.ids.source = r.string(ids, "/ids", "source");
+    m.ids.variable = r.string(ids, "/ids", "variable");
+    m.ids.min = r.unsigned_int(ids, "/ids", "min");
+    m.ids.max = r.unsigned_int(ids, "/ids", "max");
+    m.ids.linked = r.unsigned_int(ids, "/ids", "linked");
+    m.ids.ambiguous = r.unsigned_int(ids, "/ids", "ambiguous");
+    m.ids.born = r.unsigned_int(ids, "/ids", "born");
+    m.ids.ended = r.unsigned_int(ids, "/ids", "ended");
+
+    const auto& attributes = r.array(j, "", "attributes");
+    for (std::size_t i = 0; i < attributes.size(); ++i) {
+        const auto where = fmt::format("/attributes/{}", i);
+        const auto& a = attributes[i];
+        AttributeInfo info;
+        info.name = r.string(a, where, "name");
+        const auto type = value_type_from_name(r.string(a, where, "type"));
+        const auto codec = codec_from_name(r.string(a, where, "codec"));
+        if (!type || !codec) {
+            r.fail(where, "unknown value type or codec");
+        }
+        info.type = *type;
+        info.codec = *codec;
+        info.components = static_cast<int>(r.integer(a, where, "components"));
+        if (info.components < 1 || info.components > 16) {
+            r.fail(where + "/components", "expected 1 to 16");
+        }
+        info.min = r.numbers(a, where, "min");
+        info.max = r.numbers(a, where, "max");
+        m.attributes.push_back(std::move(info));
+    }
+    if (m.attributes.empty() || m.attributes[0].name != "position" ||
+        m.attributes[0].components != 3 || m.attributes[0].type != ValueType::float32) {
+        r.fail("/attributes/0", "the first attribute must be \"position\", float32 × 3");
+    }
+    const auto& part_variables = r.array(j, "", "part_variables");
+    for (std::size_t i = 0; i < part_variables.size(); ++i) {
+        const auto where = fmt::format("/part_variables/{}", i);
+        const auto location = r.string(part_variables[i], where, "location");
+        if (location != "node" && location != "element") {
+            r.fail(where + "/location", "expected \"node\" or \"element\"");
+        }
+        m.part_variables.push_back(
+            {r.string(part_variables[i], where, "name"),
+             static_cast<int>(r.integer(part_variables[i], where, "components")),
+             location == "element"});
+    }
+    const auto& chunks = r.array(j, "", "chunks");
+    std::uint64_t next_step = 0;
+    for (std::size_t i = 0; i < chunks.size(); ++i) {
+        const auto where = fmt::format("/chunks/{}", i);
+        const auto& c = chunks[i];
+        ChunkInfo info;
+        info.file = r.string(c, where, "file");
+        if (info.file.empty() || info.file.find("..") != std::string::npos ||
+            info.file.front() == '/') {
+            r.fail(where + "/file", "expected a path inside the store");
+        }
+        info.first_step = r.unsigned_int(c, where, "first_step");
+        info.steps = r.unsigned_int(c, where, "steps");
+        info.rows = r.unsigned_int(c, where, "rows");
+        info.seal.bytes = r.unsigned_int(c, where, "bytes");
+        info.seal.raw_bytes = r.unsigned_int(c, where, "raw_bytes");
+        info.seal.directory_hash = r.hash(c, where, "directory_hash");
+        if (info.first_step != next_step || info.steps == 0) {
+            r.fail(where,
+                   fmt::format("expected a chunk starting at step {} with steps", next_step));
+        }
+        next_step += info.steps;
+        m.chunks.push_back(std::move(info));
+    }
+    const auto& topologies = r.array(j, "", "topologies");
+    for (std::size_t i = 0; i < topologies.size(); ++i) {
+        const auto where = fmt::format("/topologies/{}", i);
+        TopologyInfo t;
+        t.chunk = static_cast<std::uint32_t>(r.unsigned_int(topologies[i], where, "chunk"));
+        t.index = static_cast<std::uint32_t>(r.unsigned_int(topologies[i], where, "index"));
+        if (t.chunk >= m.chunks.size() || t.index >= m.chunks[t.chunk].steps) {
+            r.fail(where, "names a chunk or step that the manifest does not list");
+        }
+        const auto& parts = r.array(topologies[i], where, "parts");
+        for (std::size_t k = 0; k < parts.size(); ++k) {
+            const auto pw = fmt::format("{}/parts/{}", where, k);
+            PartInfo p;
+            p.number = static_cast<int>(r.integer(parts[k], pw, "number"));
+            p.name = r.string(parts[k], pw, "name");
+            p.nodes = r.unsigned_int(parts[k], pw, "nodes");
+            const auto& elements = r.array(parts[k], pw, "elements");
+            for (std::size_t e = 0; e < elements.size(); ++e) {
+                const auto ew = fmt::format("{}/elements/{}", pw, e);
+                p.elements.push_back(
+                    {r.string(elements[e], ew, "type"), r.unsigned_int(elements[e], ew, "count")});
+            }
+            t.parts.push_back(std::move(p));
+        }
+        m.topologies.push_back(std::move(t));
+    }
+    const auto& steps = r.array(j, "", "steps");
+    if (steps.size() != next_step) {
+        r.fail("/steps",
+               fmt::format("{} steps listed, the chunks hold {}", steps.size(), next_step));
+    }
+    for (std::size_t i = 0; i < steps.size(); ++i) {
+        const auto where = fmt::format("/steps/{}", i);
+        const auto& s = steps[i];
+        StepInfo info;
+        info.time = r.number(s, where, "time");
+        info.particles = r.unsigned_int(s, where, "particles");
+        info.chunk = static_cast<std::uint32_t>(r.unsigned_int(s, where, "chunk"));
+        info.index = static_cast<std::uint32_t>(r.unsigned_int(s, where, "index"));
+        info.topology = static_cast<std::int32_t>(r.integer(s, where, "topology"));
+        if (info.chunk >= m.chunks.size() || m.chunks[info.chunk].first_step + info.index != i) {
+            r.fail(where, "chunk and index do not place this step");
+        }
+        if (info.particles > m.chunks[info.chunk].rows) {
+            r.fail(where + "/particles", "more particles than the chunk has rows");
+        }
+        if (info.topology < -1 || info.topology >= static_cast<std::int64_t>(m.topologies.size())) {
+            r.fail(where + "/topology", "names a topology that the manifest does not list");
+        }
+        const auto& bounds = r.member(s, where, "bounds");
+        if (!bounds.is_null()) {
+            const auto b = r.numbers(s, where, "bounds");
+            if (b.size() != 6) {
+                r.fail(where + "/bounds", "expected 6 numbers");
+            }
+            info.bounds = std::array<double, 6>{b[0], b[1], b[2], b[3], b[4], b[5]};
+        }
+        m.steps.push_back(info);
+    }
+    return m;
+}
+
+Manifest read_manifest(const std::filesystem::path& store) {
+    const auto path = store / kManifestName;
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+        if (!std::filesystem::exists(store)) {
+            throw IoError(fmt::format("no store at '{}'", store.string()));
+        }
+        throw IoError(
+            fmt::format("'{}' has no {}: not a Granary store, or a conversion that never finished",
+                        store.string(), kManifestName));
+    }
+    std::stringstream text;
+    text << in.rdbuf();
+    return manifest_from_json(text.str(), path.string());
+}
+
+void write_manifest(const std::filesystem::path& store, const Manifest& m) {
+    const auto text = manifest_to_json(m);
+    const auto path = store / kManifestName;
+    const auto temporary = store / fmt::format(".{}.tmp-{}", kManifestName, ::getpid());
+    const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) {
+        throw IoError(fmt::format("cannot create '{}': {}", temporary.string(), os_error()));
+    }
+    std::size_t done = 0;
+    while (done < text.size()) {
+        const auto w = ::write(fd, text.data() + done, text.size() - done);
+        if (w < 0 && errno == EINTR) {
+            continue;
+        }
+        if (w <= 0) {
+            const auto err = os_error();
+            ::close(fd);
+            std::filesystem::remove(temporary);
+            throw IoError(fmt::format("cannot write '{}': {}", temporary.string(), err));
+        }
+        done += static_cast<std::size_t>(w);
+    }
+    const bool flushed = ::fsync(fd) == 0;
+    ::close(fd);
+    if (!flushed) {
+        std::filesystem::remove(temporary);
+        throw IoError(fmt::format("cannot flush '{}': {}", temporary.string(), os_error()));
+    }
+    std::error_code ec;
+    std::filesystem::rename(temporary, path, ec);
+    if (ec) {
+        throw IoError(fmt::format("cannot rename '{}' to '{}': {}", temporary.string(),
+                                  path.string(), ec.message()));
+    }
+    // The rename itself on disk: a crash after this returns keeps the new manifest.
+    const int dir = ::open(store.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (dir >= 0) {
+        ::fsync(dir);
+        ::close(dir);
+    }
+}
+
+}  // namespace granary::store

@@ -1,0 +1,93 @@
+#pragma once
+// Reads a store: any step (chosen attributes, optionally only the particles in a box, reading
+// only the bricks the box touches), the trajectories of chosen particles (reading only the ID
+// index blocks and bricks that hold them), and the parts at a step. Everything read is checked
+// against its checksum; a damaged block is named (chunk file, step, column) and the other
+// steps stay readable.
+
+#include <array>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "formats/store/chunk_file.h"
+#include "formats/store/manifest.h"
+#include "formats/store/step_content.h"
+
+namespace granary::store {
+
+/// min x y z, max x y z.
+using Box = std::array<double, 6>;
+
+/// Values of chosen particles at consecutive steps, particle-major: entry (p, s) is particle p
+/// at step first_step + s.
+struct Trajectories {
+    std::vector<std::uint64_t> ids;  ///< ascending
+    std::size_t first_step = 0;
+    std::size_t steps = 0;
+    std::vector<std::string> attribute_names;    ///< the attributes after position
+    std::vector<std::uint8_t> present;           ///< ids × steps
+    std::vector<float> position;                 ///< ids × steps × 3
+    std::vector<std::vector<float>> attributes;  ///< per attribute: ids × steps × components
+    std::vector<int> components;
+
+    [[nodiscard]] std::size_t at(std::size_t particle, std::size_t step) const {
+        return particle * steps + step;
+    }
+};
+
+class Store {
+  public:
+    /// Opens the store at `path`: reads and checks the manifest. Chunks are opened when first
+    /// needed.
+    static Store open(const std::filesystem::path& path);
+
+    Store(Store&&) noexcept;
+    Store& operator=(Store&&) noexcept;
+    ~Store();
+
+    [[nodiscard]] const Manifest& manifest() const { return manifest_; }
+    [[nodiscard]] const std::filesystem::path& path() const { return path_; }
+    [[nodiscard]] std::size_t step_count() const { return manifest_.steps.size(); }
+    /// The attributes after position (all of them when `names` is empty); throws ValueError
+    /// naming the valid ones for an unknown name.
+    [[nodiscard]] std::vector<std::string> attribute_names(
+        const std::vector<std::string>& names) const;
+
+    /// The particles of `step` in the store's row order, with `attributes` (names; see
+    /// attribute_names). With `box`, only the particles inside it, and only bricks whose bounds
+    /// meet it are read.
+    [[nodiscard]] ParticleStep read_step(std::size_t step,
+                                         const std::vector<std::string>& attributes = {},
+                                         const std::optional<Box>& box = std::nullopt) const;
+    /// Trajectories of `ids` (any order, duplicates ignored) over steps [first, last].
+    [[nodiscard]] Trajectories read_trajectories(std::span<const std::uint64_t> ids,
+                                                 std::size_t first, std::size_t last,
+                                                 const std::vector<std::string>& attributes) const;
+    /// Every distinct particle ID present in steps [first, last], ascending.
+    [[nodiscard]] std::vector<std::uint64_t> particle_ids(std::size_t first,
+                                                          std::size_t last) const;
+    /// The parts at `step` (coordinates, elements, variables), empty without parts.
+    [[nodiscard]] std::vector<PartStep> read_parts(std::size_t step) const;
+
+  private:
+    struct ChunkIndex;
+    Store() = default;
+    [[nodiscard]] const ChunkReader& chunk(std::size_t number) const;
+    [[nodiscard]] std::shared_ptr<const ChunkIndex> row_ids(std::size_t number) const;
+    [[nodiscard]] const BlockEntry& entry(const ChunkReader& c, const BlockKey& key,
+                                          std::size_t step) const;
+
+    std::filesystem::path path_;
+    Manifest manifest_;
+    mutable std::mutex mutex_;
+    mutable std::map<std::size_t, std::unique_ptr<ChunkReader>> chunks_;
+    mutable std::pair<std::size_t, std::shared_ptr<const ChunkIndex>> last_index_;
+};
+
+}  // namespace granary::store

@@ -1,0 +1,140 @@
+#include "formats/store/store_writer.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+
+#include "core/error.h"
+
+namespace granary::store {
+
+std::string chunk_file_name(std::size_t number) {
+    return fmt::format("chunks/c{:06}.gch", number);
+}
+
+StoreWriter::StoreWriter(std::filesystem::path path, Manifest header, const StoreOptions& options,
+                         bool replace)
+    : path_(std::move(path)),
+      staged_(std::make_unique<StagedDirectory>(path_, replace)),
+      manifest_(std::move(header)) {
+    if (options.brick_rows == 0 || options.steps_per_chunk == 0) {
+        throw ValueError("brick rows and steps per chunk must be positive");
+    }
+    if (manifest_.attributes.empty() || manifest_.attributes[0].name != "position" ||
+        manifest_.attributes[0].components != 3) {
+        throw ValueError("a store's first attribute is position, float32 x 3");
+    }
+    manifest_.brick_rows = options.brick_rows;
+    manifest_.steps_per_chunk = options.steps_per_chunk;
+    manifest_.chunks.clear();
+    manifest_.steps.clear();
+    manifest_.topologies.clear();
+    std::filesystem::create_directories(staged_->path() / "chunks");
+}
+
+StoreWriter StoreWriter::append(const std::filesystem::path& path) {
+    StoreWriter w;
+    w.path_ = path;
+    w.manifest_ = read_manifest(path);
+    w.appending_ = true;
+    // Leftovers of an append that was killed: temporaries, and chunks the manifest never listed.
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(path / "chunks", ec)) {
+        const auto name = "chunks/" + e.path().filename().string();
+        bool listed = false;
+        for (const auto& c : w.manifest_.chunks) {
+            listed = listed || c.file == name;
+        }
+        if (!listed) {
+            std::filesystem::remove(e.path(), ec);
+        }
+    }
+    return w;
+}
+
+StoreWriter::StoreWriter(StoreWriter&&) noexcept = default;
+StoreWriter& StoreWriter::operator=(StoreWriter&&) noexcept = default;
+StoreWriter::~StoreWriter() = default;
+
+std::filesystem::path StoreWriter::folder() const {
+    return staged_ ? staged_->path() : path_;
+}
+
+BuiltChunk StoreWriter::build(std::size_t number, const std::vector<StepContent>& steps,
+                              const std::vector<bool>& topology_here) const {
+    ChunkLayout layout;
+    layout.brick_rows = manifest_.brick_rows;
+    layout.attributes = manifest_.attributes;
+    layout.part_variables = manifest_.part_variables;
+    auto built = write_chunk(folder() / chunk_file_name(number), layout, steps, topology_here);
+    built.info.file = chunk_file_name(number);
+    for (std::size_t i = 0; i < steps.size(); ++i) {
+        built.steps[i].time = steps[i].particles.time;
+    }
+    return built;
+}
+
+void StoreWriter::commit(BuiltChunk chunk) {
+    const auto number = static_cast<std::uint32_t>(manifest_.chunks.size());
+    if (chunk.info.file != chunk_file_name(number)) {
+        throw ValueError(fmt::format("chunk '{}' committed where chunk {} was expected",
+                                     chunk.info.file, number));
+    }
+    chunk.info.first_step = manifest_.steps.size();
+    std::int32_t topology = manifest_.steps.empty() ? -1 : manifest_.steps.back().topology;
+    for (std::size_t i = 0; i < chunk.steps.size(); ++i) {
+        auto s = chunk.steps[i];
+        s.chunk = number;
+        if (!chunk.topology_parts[i].empty()) {
+            manifest_.topologies.push_back(
+                {number, static_cast<std::uint32_t>(i), std::move(chunk.topology_parts[i])});
+            topology = static_cast<std::int32_t>(manifest_.topologies.size() - 1);
+        }
+        s.topology = topology;
+        manifest_.steps.push_back(s);
+    }
+    for (std::size_t a = 0; a < manifest_.attributes.size() && a < chunk.min.size(); ++a) {
+        auto& info = manifest_.attributes[a];
+        if (chunk.min[a].empty()) {
+            continue;
+        }
+        if (info.min.empty()) {
+            info.min = chunk.min[a];
+            info.max = chunk.max[a];
+            continue;
+        }
+        for (std::size_t c = 0; c < info.min.size() && c < chunk.min[a].size(); ++c) {
+            info.min[c] = std::min(info.min[c], chunk.min[a][c]);
+            info.max[c] = std::max(info.max[c], chunk.max[a][c]);
+        }
+    }
+    if (chunk.info.rows > 0) {
+        const bool first = manifest_.chunks.empty() ||
+                           std::all_of(manifest_.chunks.begin(), manifest_.chunks.end(),
+                                       [](const ChunkInfo& c) { return c.rows == 0; });
+        manifest_.ids.min = first ? chunk.id_min : std::min(manifest_.ids.min, chunk.id_min);
+        manifest_.ids.max = first ? chunk.id_max : std::max(manifest_.ids.max, chunk.id_max);
+    }
+    manifest_.chunks.push_back(std::move(chunk.info));
+    if (appending_) {
+        write_manifest(path_, manifest_);
+    }
+}
+
+void StoreWriter::set_tracking_stats(std::uint64_t linked, std::uint64_t ambiguous,
+                                     std::uint64_t born, std::uint64_t ended) {
+    manifest_.ids.linked = linked;
+    manifest_.ids.ambiguous = ambiguous;
+    manifest_.ids.born = born;
+    manifest_.ids.ended = ended;
+}
+
+void StoreWriter::finish() {
+    write_manifest(folder(), manifest_);
+    if (staged_) {
+        staged_->commit();
+        staged_.reset();
+    }
+}
+
+}  // namespace granary::store

@@ -1,0 +1,66 @@
+#pragma once
+// Writes a store: a new one in a hidden staging folder that finish() renames into place, or more
+// steps appended to an existing one, whose manifest is replaced after each new chunk so that a
+// kill at any moment leaves the store as it was after the last complete chunk.
+
+#include <filesystem>
+#include <memory>
+#include <vector>
+
+#include "core/atomic_directory.h"
+#include "formats/store/chunk_builder.h"
+#include "formats/store/manifest.h"
+
+namespace granary::store {
+
+struct StoreOptions {
+    std::uint32_t brick_rows = 4096;
+    std::uint32_t steps_per_chunk = 8;
+    int zstd_level = 1;
+};
+
+class StoreWriter {
+  public:
+    /// A new store at `path`; `header` gives source, IDs, attributes (position first) and part
+    /// variables. Throws ValueError if `path` exists and `replace` is false.
+    StoreWriter(std::filesystem::path path, Manifest header, const StoreOptions& options,
+                bool replace);
+    /// More steps for the store at `path`.
+    static StoreWriter append(const std::filesystem::path& path);
+
+    StoreWriter(StoreWriter&&) noexcept;
+    StoreWriter& operator=(StoreWriter&&) noexcept;
+    ~StoreWriter();
+
+    [[nodiscard]] const Manifest& manifest() const { return manifest_; }
+    /// The number of the next chunk and the first step it will hold.
+    [[nodiscard]] std::size_t next_chunk() const { return manifest_.chunks.size(); }
+    [[nodiscard]] std::size_t next_step() const { return manifest_.steps.size(); }
+
+    /// Writes chunk `number` (any number ≥ next_chunk(); may run in parallel for different
+    /// numbers). Nothing is listed until commit().
+    [[nodiscard]] BuiltChunk build(std::size_t number, const std::vector<StepContent>& steps,
+                                   const std::vector<bool>& topology_here) const;
+    /// Lists a built chunk; chunks must be committed in order. In append mode the manifest is
+    /// replaced on disk at once.
+    void commit(BuiltChunk chunk);
+    /// Records what the tracker did (IDs from --ids track).
+    void set_tracking_stats(std::uint64_t linked, std::uint64_t ambiguous, std::uint64_t born,
+                            std::uint64_t ended);
+    /// Writes the manifest; a new store is renamed into place.
+    void finish();
+
+  private:
+    StoreWriter() = default;
+    [[nodiscard]] std::filesystem::path folder() const;
+
+    std::filesystem::path path_;
+    std::unique_ptr<StagedDirectory> staged_;
+    Manifest manifest_;
+    bool appending_ = false;
+};
+
+/// The file name of chunk `number`, relative to the store.
+[[nodiscard]] std::string chunk_file_name(std::size_t number);
+
+}  // namespace granary::store

@@ -1,0 +1,4 @@
+# The particle tracker, checked against generated runs whose true IDs are hidden from it.
+granary_add_test(particle_tracker_test LABELS unit
+    SOURCES converters/particle_tracker_test.cpp
+    LIBS granary_tracking granary_formats granary_generate granary_test_support)

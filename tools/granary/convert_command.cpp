@@ -1,0 +1,110 @@
+// `granary convert`: an EnSight run into a Granary store, with a progress bar; --append adds
+// the steps of a run that is still being written.
+#include <fmt/format.h>
+
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "converters/ensight_to_store.h"
+#include "core/log.h"
+#include "tools/granary/command_table.h"
+
+namespace granary::cli {
+namespace {
+
+const std::map<std::string, convert::IdSource> kIdSources{{"file", convert::IdSource::file},
+                                                          {"variable", convert::IdSource::variable},
+                                                          {"order", convert::IdSource::order},
+                                                          {"track", convert::IdSource::track}};
+
+struct ConvertRequest {
+    std::string case_file;
+    std::string store;
+    std::string ids = "file";
+    convert::ConvertOptions options;
+    bool json = false;
+    bool quiet = false;
+};
+
+}  // namespace
+
+Action setup_convert(CLI::App& app) {
+    auto r = std::make_shared<ConvertRequest>();
+    app.add_option("case", r->case_file, "The EnSight case file")->required();
+    app.add_option("store", r->store, "The store to write, e.g. run.granary")->required();
+    app.add_option("--ids", r->ids,
+                   "Where persistent particle IDs come from: file (the measured files' IDs), "
+                   "variable (--id-variable), order (file order; same count every step), track "
+                   "(matched between steps by predicted position)")
+        ->check(CLI::IsMember({"file", "variable", "order", "track"}))
+        ->capture_default_str();
+    app.add_option("--id-variable", r->options.id_variable,
+                   "The per-particle variable that holds the IDs (implies --ids variable)");
+    app.add_option("--track-fraction", r->options.tracker.search_fraction,
+                   "--ids track: link within this fraction of the particle radius of the "
+                   "predicted position")
+        ->capture_default_str();
+    app.add_option("--steps-per-chunk", r->options.store.steps_per_chunk,
+                   "Consecutive steps per chunk file")
+        ->check(CLI::Range(1, 4096))
+        ->capture_default_str();
+    app.add_option("--brick-rows", r->options.store.brick_rows,
+                   "Particles per brick (the unit of the spatial index and of partial reads)")
+        ->check(CLI::Range(64, 1 << 24))
+        ->capture_default_str();
+    app.add_option("--level", r->options.store.zstd_level, "zstd compression level")
+        ->check(CLI::Range(-5, 19))
+        ->capture_default_str();
+    app.add_flag("--append", r->options.append,
+                 "Add the run's steps that the store does not have yet (old chunks are kept)");
+    app.add_flag("--force", r->options.replace, "Replace an existing store");
+    app.add_flag("--json", r->json, "Print the summary as JSON");
+    app.add_flag("--quiet", r->quiet, "No progress bar and no summary");
+    return [r]() {
+        if (!r->options.id_variable.empty()) {
+            r->ids = "variable";
+        }
+        r->options.ids = kIdSources.at(r->ids);
+        r->options.progress = !r->quiet && !r->json;
+        const auto s = convert::convert_ensight(r->case_file, r->store, r->options);
+        if (r->quiet) {
+            return kOk;
+        }
+        const double ratio =
+            s.raw_bytes > 0 ? static_cast<double>(s.stored_bytes) / static_cast<double>(s.raw_bytes)
+                            : 0.0;
+        if (r->json) {
+            nlohmann::json j = {{"store", r->store},
+                                {"steps_written", s.steps_written},
+                                {"steps", s.steps_total},
+                                {"chunks_written", s.chunks_written},
+                                {"particles_written", s.particles_written},
+                                {"stored_bytes", s.stored_bytes},
+                                {"raw_bytes", s.raw_bytes},
+                                {"ids", s.ids.source},
+                                {"seconds", s.seconds}};
+            if (s.ids.source == "track") {
+                j["tracking"] = {{"linked", s.ids.linked},
+                                 {"ambiguous", s.ids.ambiguous},
+                                 {"born", s.ids.born},
+                                 {"ended", s.ids.ended}};
+            }
+            fmt::print("{}\n", j.dump(2));
+            return kOk;
+        }
+        fmt::print("{}: {} of {} steps written in {} chunks, {:.1f} s\n", r->store, s.steps_written,
+                   s.steps_total, s.chunks_written, s.seconds);
+        fmt::print("  store      {:.1f} MB ({:.2f} of the decoded {:.1f} MB)\n",
+                   static_cast<double>(s.stored_bytes) / 1e6, ratio,
+                   static_cast<double>(s.raw_bytes) / 1e6);
+        fmt::print("  ids        {}\n", s.ids.source);
+        if (s.ids.source == "track") {
+            fmt::print("  tracking   {} links, {} ambiguous, {} born, {} ended\n", s.ids.linked,
+                       s.ids.ambiguous, s.ids.born, s.ids.ended);
+        }
+        return kOk;
+    };
+}
+
+}  // namespace granary::cli

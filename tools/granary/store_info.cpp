@@ -1,0 +1,139 @@
+#include "tools/granary/store_info.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "formats/store/manifest.h"
+#include "tools/granary/command_table.h"
+
+namespace granary::cli {
+namespace {
+
+std::uint64_t size_on_disk(const std::filesystem::path& dir) {
+    std::uint64_t n = 0;
+    for (const auto& e : std::filesystem::recursive_directory_iterator(dir)) {
+        if (e.is_regular_file()) {
+            n += e.file_size();
+        }
+    }
+    return n;
+}
+
+std::string range_text(const store::AttributeInfo& a) {
+    if (a.min.empty()) {
+        return "no values";
+    }
+    std::string text;
+    for (std::size_t c = 0; c < a.min.size(); ++c) {
+        text += fmt::format("{}[{:.6g}, {:.6g}]", c > 0 ? " " : "", a.min[c], a.max[c]);
+    }
+    return text;
+}
+
+}  // namespace
+
+int print_store_info(const std::string& path, bool json) {
+    const auto m = store::read_manifest(path);
+    const auto disk = size_on_disk(path);
+    const double ratio = m.raw_bytes() > 0 ? static_cast<double>(m.stored_bytes()) /
+                                                 static_cast<double>(m.raw_bytes())
+                                           : 0.0;
+    std::vector<std::uint64_t> counts;
+    std::vector<double> times;
+    for (const auto& s : m.steps) {
+        counts.push_back(s.particles);
+        times.push_back(s.time);
+    }
+    if (json) {
+        nlohmann::json j;
+        j["store"] = path;
+        j["format_version"] = m.format_version;
+        j["source"] = {
+            {"path", m.source.path}, {"format", m.source.format}, {"encoding", m.source.encoding}};
+        j["steps"] = m.steps.size();
+        j["times"] = times;
+        j["particle_counts"] = counts;
+        j["ids"] = {{"source", m.ids.source}, {"min", m.ids.min}, {"max", m.ids.max}};
+        if (m.ids.source == "track") {
+            j["ids"]["tracking"] = {{"linked", m.ids.linked},
+                                    {"ambiguous", m.ids.ambiguous},
+                                    {"born", m.ids.born},
+                                    {"ended", m.ids.ended}};
+        }
+        for (const auto& a : m.attributes) {
+            j["attributes"].push_back({{"name", a.name},
+                                       {"type", store::value_type_name(a.type)},
+                                       {"components", a.components},
+                                       {"codec", store::codec_name(a.codec)},
+                                       {"min", a.min},
+                                       {"max", a.max}});
+        }
+        if (!m.topologies.empty()) {
+            for (const auto& p : m.topologies.front().parts) {
+                nlohmann::json elements;
+                for (const auto& e : p.elements) {
+                    elements[e.type] = e.count;
+                }
+                j["parts"].push_back({{"number", p.number},
+                                      {"name", p.name},
+                                      {"nodes", p.nodes},
+                                      {"elements", elements}});
+            }
+        }
+        for (const auto& v : m.part_variables) {
+            j["part_variables"].push_back({{"name", v.name},
+                                           {"components", v.components},
+                                           {"location", v.per_element ? "element" : "node"}});
+        }
+        j["topologies"] = m.topologies.size();
+        j["chunks"] = m.chunks.size();
+        j["size_on_disk"] = disk;
+        j["stored_bytes"] = m.stored_bytes();
+        j["raw_bytes"] = m.raw_bytes();
+        j["compression_ratio"] = ratio;
+        fmt::print("{}\n", j.dump(2));
+        return kOk;
+    }
+    fmt::print("{}: Granary store (format {}), from {} ({}, {})\n", path, m.format_version,
+               m.source.path, m.source.format, m.source.encoding);
+    if (!times.empty()) {
+        fmt::print("  steps      {}, t = {} .. {}\n", times.size(), times.front(), times.back());
+        const auto [lo, hi] = std::minmax_element(counts.begin(), counts.end());
+        fmt::print("  particles  {} to {} per step\n", *lo, *hi);
+    }
+    fmt::print("  ids        {} ({} .. {})\n", m.ids.source, m.ids.min, m.ids.max);
+    if (m.ids.source == "track") {
+        fmt::print("  tracking   {} links, {} ambiguous, {} born, {} ended\n", m.ids.linked,
+                   m.ids.ambiguous, m.ids.born, m.ids.ended);
+    }
+    for (const auto& a : m.attributes) {
+        fmt::print("  attribute  {:<18} {} x {}  {}\n", a.name, store::value_type_name(a.type),
+                   a.components, range_text(a));
+    }
+    if (!m.topologies.empty()) {
+        for (const auto& p : m.topologies.front().parts) {
+            std::string elements;
+            for (const auto& e : p.elements) {
+                elements += fmt::format(" {} {}", e.count, e.type);
+            }
+            fmt::print("  part {:<5} {:<24} {:>8} nodes,{}\n", p.number, p.name, p.nodes, elements);
+        }
+        if (m.topologies.size() > 1) {
+            fmt::print("  topology   {} versions (elements change during the run)\n",
+                       m.topologies.size());
+        }
+    }
+    for (const auto& v : m.part_variables) {
+        fmt::print("  variable   {} per {} ({} components)\n", v.name,
+                   v.per_element ? "element" : "node", v.components);
+    }
+    fmt::print("  size       {:.1f} MB on disk in {} chunks; {:.2f} of the decoded {:.1f} MB\n",
+               static_cast<double>(disk) / 1e6, m.chunks.size(), ratio,
+               static_cast<double>(m.raw_bytes()) / 1e6);
+    return kOk;
+}
+
+}  // namespace granary::cli

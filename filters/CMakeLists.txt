@@ -1,5 +1,10 @@
 # Filters over a store: pathlines (more with later issues).
-add_library(granary_pathlines pathlines/pathlines.cpp pathlines/csv_sink.cpp)
+add_library(granary_pathlines pathlines/pathlines.cpp pathlines/csv_sink.cpp pathlines/vtp_sink.cpp)
 target_include_directories(granary_pathlines PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(granary_pathlines PUBLIC granary_store PRIVATE fmt::fmt)
+target_link_libraries(granary_pathlines PUBLIC granary_store granary_vtk_xml PRIVATE fmt::fmt)
 granary_target_warnings(granary_pathlines)
+
+add_library(granary_surfaces surfaces/triangulate.cpp)
+target_include_directories(granary_surfaces PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(granary_surfaces PUBLIC granary_store PRIVATE fmt::fmt granary_core)
+granary_target_warnings(granary_surfaces)

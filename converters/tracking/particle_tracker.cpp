@@ -10,7 +10,8 @@
 //    only, that step's side takes the whole dt (x0 + v0·dt or x1 − v1·dt); with none, m = x.
 // 2. One-to-one. A pair that is the only candidate of both its particles is linked at once; the
 //    other pairs are taken by increasing score while both ends are still free (greedy by
-//    distance), so no ID goes to two particles and a particle's nearest free partner wins.
+//    distance), so no ID goes to two particles; then two such links are swapped wherever that
+//    lowers their summed squared scores.
 // 3. Velocity jumps. A contact can change a velocity abruptly inside the step (a landing on a
 //    belt, a pick-up by a gas jet); the displacement then lies between v0·dt and v1·dt, not near
 //    their mean. The particles still unmatched are matched once more, greedy again, scoring a
@@ -57,6 +58,8 @@ using Keyed = std::vector<std::pair<std::uint64_t, Index>>;
 constexpr Index kNone = std::numeric_limits<Index>::max();
 // Loops over particles run in tasks of this many.
 constexpr std::size_t kGrain = 4096;
+// The velocity-jump search may compare at most this many pairs per particle of the two steps.
+constexpr std::size_t kJumpPairsPerParticle = 16;
 
 Vec vec_at(std::span<const float> values, std::size_t i) {
     return {values[3 * i], values[3 * i + 1], values[3 * i + 2]};
@@ -121,12 +124,34 @@ class PointGrid {
     /// k is the point's place in sorted order.
     template <typename Visit>
     void visit_near(const Vec& p, Cursor& cursor, Visit&& visit) const {
+        for_each_run(p, cursor, [&](Index begin, Index end) {
+            for (Index k = begin; k != end; ++k) {
+                visit(k, sorted_[k]);
+            }
+        });
+    }
+
+    /// How many points visit_near(p) would visit.
+    [[nodiscard]] std::size_t count_near(const Vec& p, Cursor& cursor) const {
+        std::size_t count = 0;
+        for_each_run(p, cursor, [&](Index begin, Index end) { count += end - begin; });
+        return count;
+    }
+
+  private:
+    // 21 bits per axis. Far-out points are clamped onto the outermost cells, which keeps the
+    // search exact (neighbouring cells stay neighbours) and only makes those cells fuller.
+    static constexpr std::int64_t kHalfRange = std::int64_t{1} << 20;
+
+    /// Calls f(begin, end) for the points of each of the 2×2×2 cells nearest to `p`.
+    template <typename F>
+    void for_each_run(const Vec& p, Cursor& cursor, F&& f) const {
         const auto c = cell_of(p);
         // The ball of radius cell/2 about p lies in the cell pair, per axis, nearer to p.
         std::array<std::int64_t, 3> low{};
         for (int a = 0; a < 3; ++a) {
-            const double f = p[a] * inverse_cell_ - static_cast<double>(c[a]);
-            low[a] = f < 0.5 ? c[a] - 1 : c[a];
+            const double frac = p[a] * inverse_cell_ - static_cast<double>(c[a]);
+            low[a] = frac < 0.5 ? c[a] - 1 : c[a];
         }
         for (std::int64_t x = low[0]; x <= low[0] + 1; ++x) {
             for (std::int64_t y = low[1]; y <= low[1] + 1; ++y) {
@@ -136,18 +161,11 @@ class PointGrid {
                 const std::uint64_t first = key(x, y, low[2]);
                 for (std::size_t r = seek(hint, first);
                      r < run_key_.size() && run_key_[r] <= first + 1; ++r) {
-                    for (Index k = run_begin_[r]; k != run_begin_[r + 1]; ++k) {
-                        visit(k, sorted_[k]);
-                    }
+                    f(run_begin_[r], run_begin_[r + 1]);
                 }
             }
         }
     }
-
-  private:
-    // 21 bits per axis. Far-out points are clamped onto the outermost cells, which keeps the
-    // search exact (neighbouring cells stay neighbours) and only makes those cells fuller.
-    static constexpr std::int64_t kHalfRange = std::int64_t{1} << 20;
 
     template <typename P>
     [[nodiscard]] std::array<std::int64_t, 3> cell_of(const P& p) const {
@@ -251,6 +269,7 @@ struct detail::TrackerWorkspace {
     std::vector<Index> per_previous;
     std::vector<Index> per_next;
     std::vector<Candidate> contested;
+    std::vector<Candidate> by_pair;  // contested, by (previous, next)
     // The velocity-jump pass: the unmatched particles and their own grid.
     std::vector<Index> left0;
     std::vector<Index> left1;
@@ -264,6 +283,51 @@ struct detail::TrackerWorkspace {
 };
 
 namespace {
+
+/// Greedy linking can take a very close cross pair of two nearly coincident particles and so
+/// force a far second link; this swaps two contested links i→k, i'→k' into i→k', i'→k wherever
+/// both are candidates and the sum of squared distances drops.
+void improve_by_swaps(detail::TrackerWorkspace& w) {
+    if (w.contested.size() < 2) {
+        return;
+    }
+    auto& by_pair = w.by_pair;
+    by_pair = w.contested;
+    const auto pair_less = [](const Candidate& a, const Candidate& b) {
+        return std::tie(a.previous, a.next) < std::tie(b.previous, b.next);
+    };
+    std::sort(by_pair.begin(), by_pair.end(), pair_less);
+    const auto score = [&](Index i, Index k) {
+        const auto it =
+            std::lower_bound(by_pair.begin(), by_pair.end(), Candidate{0.0, i, k}, pair_less);
+        return it != by_pair.end() && it->previous == i && it->next == k
+                   ? it->distance2
+                   : std::numeric_limits<double>::infinity();
+    };
+    auto& links = w.links;
+    // A few sweeps settle the small clusters that contest links; each swap lowers the sum.
+    for (int sweep = 0; sweep < 4; ++sweep) {
+        bool swapped = false;
+        for (const auto& c : w.contested) {
+            const Index k = links.next_of[c.previous];
+            const Index i = links.previous_of[c.next];
+            if (k == kNone || i == kNone || k == c.next) {
+                continue;
+            }
+            const double now = score(c.previous, k) + score(i, c.next);
+            if (c.distance2 + score(i, k) < now) {
+                links.next_of[c.previous] = c.next;
+                links.previous_of[c.next] = c.previous;
+                links.next_of[i] = k;
+                links.previous_of[k] = i;
+                swapped = true;
+            }
+        }
+        if (!swapped) {
+            break;
+        }
+    }
+}
 
 /// Links the candidates in `w.found` one-to-one (step 2 of the file comment); returns how many
 /// it linked and adds the ambiguous ones to `ambiguous`.
@@ -301,6 +365,7 @@ std::size_t link_one_to_one(detail::TrackerWorkspace& w, std::size_t& ambiguous)
             ++ambiguous;
         }
     }
+    improve_by_swaps(w);
     return linked;
 }
 
@@ -354,12 +419,29 @@ void find_jumps(detail::TrackerWorkspace& w, std::span<const float> xyz0,
         w.left_points[m] = Point(vec_at(w.xyz, w.left1[m]));
         fastest1 = std::max(fastest1, glm::length(vec_at(w.velocity, w.left1[m])));
     }
-    // A pair within the search radius of its segment lies within this reach of x0.
+    // The segment lies within max(|v0|, |v1|)·dt of the origin, so a pair within the search
+    // radius of it lies within this reach of x0.
     double reach = 0.0;
     for (const Index i : w.left0) {
-        reach = std::max(reach, search(i) + span * (glm::length(vec_at(velocity0, i)) + fastest1));
+        reach = std::max(reach,
+                         search(i) + span * std::max(glm::length(vec_at(velocity0, i)), fastest1));
     }
     w.left_grid.build(w.left_points, cell_side(reach));
+    // Many unmatched particles that move far per step (a wrong dt, say) would make this search
+    // quadratic; it is meant for the few whose velocity jumped, so it gives up instead.
+    PointGrid::Cursor counting;
+    std::size_t pairs = 0;
+    for (const Index i : w.left0) {
+        pairs += w.left_grid.count_near(vec_at(xyz0, i), counting);
+    }
+    const std::size_t budget = kJumpPairsPerParticle * (xyz0.size() / 3 + w.xyz.size() / 3);
+    if (pairs > budget) {
+        log::warn(
+            "particle tracker: {} particles unmatched by prediction; the velocity-jump search "
+            "would compare {} pairs and is skipped (is dt right?)",
+            w.left0.size(), pairs);
+        return;
+    }
 
     search_all(w.left0.size(), w.found,
                [&](std::size_t begin, std::size_t end, PointGrid::Cursor& cursor,

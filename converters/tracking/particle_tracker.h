@@ -17,7 +17,9 @@ struct TrackerWorkspace;  // buffers kept between calls, defined in particle_tra
 /// How far a particle may lie from where it was predicted and still be linked.
 struct TrackerOptions {
     /// A previous-step particle and a next-step one are linked when the next one lies within
-    /// search_fraction × (the previous particle's radius) of the predicted position.
+    /// search_fraction × (the previous particle's radius) of the predicted position x + v·dt,
+    /// v the mean of the two particles' velocities (one step's alone if only it has them; x
+    /// itself without velocities).
     double search_fraction = 0.5;
     /// The absolute search radius (m) used when the previous step has no radii.
     double search_radius = 0.0;

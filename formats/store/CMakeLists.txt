@@ -8,6 +8,7 @@ add_library(granary_store
     manifest.cpp
     store_writer.cpp
     store_reader.cpp
+    store_verify.cpp
 )
 target_include_directories(granary_store PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(granary_store PUBLIC granary_core TBB::tbb

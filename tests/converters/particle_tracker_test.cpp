@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/log.h"
 #include "formats/ensight/ensight_run.h"
 #include "tests/support/scratch.h"
 #include "tools/generate/dem_case.h"
@@ -25,6 +26,17 @@ namespace granary::tracking {
 namespace {
 
 using Ids = std::vector<std::uint64_t>;
+
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define GRANARY_TEST_SANITIZED 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__) || defined(GRANARY_TEST_SANITIZED) || !defined(NDEBUG)
+constexpr bool kFullSpeedBuild = false;
+#else
+constexpr bool kFullSpeedBuild = true;
+#endif
 
 // ---- Small analytic cases -------------------------------------------------------------------
 
@@ -167,12 +179,8 @@ TEST(ParticleTracker, RejectsInconsistentInputAndStaysAsItWas) {
 TEST(ParticleTracker, LinksEveryParticleOfALargeAcceleratingCloud) {
     // A jittered lattice of spheres, each with its own velocity and constant acceleration, moving
     // up to two lattice spacings a step: position alone could not match them, the trapezoid
-    // prediction is exact. Sanitizer and debug builds use fewer particles.
-#if defined(NDEBUG) && !defined(__SANITIZE_ADDRESS__)
-    constexpr std::size_t kSide = 100;
-#else
-    constexpr std::size_t kSide = 40;
-#endif
+    // prediction is exact. Sanitizer and debug builds, many times slower, use fewer particles.
+    constexpr std::size_t kSide = kFullSpeedBuild ? 100 : 40;
     constexpr std::size_t n = kSide * kSide * kSide;
     constexpr float spacing = 0.01F;
     constexpr float r = 0.003F;
@@ -214,6 +222,32 @@ TEST(ParticleTracker, LinksEveryParticleOfALargeAcceleratingCloud) {
     EXPECT_EQ(recovered, n);
     RecordProperty("cloud_particles", std::to_string(n));
     RecordProperty("cloud_seconds_per_step", std::to_string(seconds));
+}
+
+TEST(ParticleTracker, AWrongTimeStepEndsEveryMovingParticleQuickly) {
+    // dt a thousand times too large sends every prediction far off: nothing links, and the
+    // velocity-jump search, which would then compare every pair, gives up.
+    constexpr std::size_t kSide = 20;
+    constexpr std::size_t n = kSide * kSide * kSide;
+    std::vector<float> xyz(3 * n), velocity(3 * n);
+    for (std::size_t i = 0; i < n; ++i) {
+        xyz[3 * i] = static_cast<float>(i % kSide) * 0.01F;
+        xyz[3 * i + 1] = static_cast<float>((i / kSide) % kSide) * 0.01F;
+        xyz[3 * i + 2] = static_cast<float>(i / (kSide * kSide)) * 0.01F;
+        velocity[3 * i] = 1.0F;
+    }
+    const std::vector<float> radius(n, 0.003F);
+    ParticleTracker tracker;
+    tracker.next({xyz, velocity, radius}, 0.0);
+    for (std::size_t i = 0; i < n; ++i) {
+        xyz[3 * i] += 0.01F;  // moved 10 ms at 1 m/s
+    }
+    log::set_level(log::Level::error);  // the warning is expected
+    tracker.next({xyz, velocity, radius}, 10.0);
+    log::set_level(log::Level::info);
+    EXPECT_EQ(tracker.last_stats().linked, 0u);
+    EXPECT_EQ(tracker.last_stats().velocity_jumps, 0u);
+    EXPECT_EQ(tracker.last_stats().born, n);
 }
 
 // ---- Generated runs with their true IDs hidden ----------------------------------------------

@@ -6,6 +6,9 @@ add_executable(granary
     info_command.cpp
     store_info.cpp
     convert_command.cpp
+    verify_command.cpp
+    pathlines_command.cpp
+    export_command.cpp
 )
-target_link_libraries(granary PRIVATE granary_generate granary_converters granary_store granary_core CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(granary PRIVATE granary_generate granary_converters granary_store granary_pathlines granary_surfaces granary_vtk_xml granary_core CLI11::CLI11 nlohmann_json::nlohmann_json)
 granary_target_warnings(granary)

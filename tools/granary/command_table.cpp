@@ -13,6 +13,10 @@ const std::vector<Command>& commands() {
         {"convert", "Convert an EnSight run into a Granary store (--append for new steps)",
          &setup_convert},
         {"info", "Print what an EnSight run or a Granary store holds", &setup_info},
+        {"verify", "Check every block of a Granary store against its checksum", &setup_verify},
+        {"pathlines", "Write particle paths from a store as .vtp (ParaView) or .csv",
+         &setup_pathlines},
+        {"export", "Write store steps as VTK files for ParaView (.vtp, .pvd)", &setup_export},
         {"demo", "Generate the demo data set and print its summary", &setup_demo},
     };
     return table;

@@ -35,5 +35,6 @@ Action setup_info(CLI::App& app);
 Action setup_convert(CLI::App& app);
 Action setup_pathlines(CLI::App& app);
 Action setup_export(CLI::App& app);
+Action setup_verify(CLI::App& app);
 
 }  // namespace granary::cli

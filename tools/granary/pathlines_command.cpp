@@ -1,0 +1,154 @@
+// `granary pathlines`: polylines of chosen particles from a store, as VTK PolyData (.vtp) for
+// ParaView or CSV for scripts.
+#include <fmt/format.h>
+
+#include <charconv>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "filters/pathlines/csv_sink.h"
+#include "filters/pathlines/vtp_sink.h"
+#include "tools/granary/command_table.h"
+
+namespace granary::cli {
+namespace {
+
+struct PathlinesRequest {
+    std::string store;
+    std::string ids;
+    bool all = false;
+    std::string select;
+    std::string steps;
+    std::size_t every = 1;
+    std::string attributes;
+    std::string output;
+    bool json = false;
+    bool quiet = false;
+};
+
+std::vector<std::string> split(const std::string& text, char sep) {
+    std::vector<std::string> out;
+    std::size_t start = 0;
+    while (start <= text.size()) {
+        const auto end = std::min(text.find(sep, start), text.size());
+        if (end > start) {
+            out.push_back(text.substr(start, end - start));
+        }
+        start = end + 1;
+    }
+    return out;
+}
+
+template <typename T>
+T parse_number(const std::string& word, const std::string& what) {
+    T v{};
+    const auto* end = word.data() + word.size();
+    const auto [p, ec] = std::from_chars(word.data(), end, v);
+    if (ec != std::errc() || p != end) {
+        throw ValueError(fmt::format("{}: '{}' is not a number", what, word));
+    }
+    return v;
+}
+
+// "box:x0,y0,z0,x1,y1,z1@STEP"
+void parse_select(const std::string& text, filters::PathlineRequest& r) {
+    const std::string prefix = "box:";
+    const auto at = text.find('@');
+    if (text.rfind(prefix, 0) != 0 || at == std::string::npos) {
+        throw ValueError(fmt::format("--select '{}': expected box:x0,y0,z0,x1,y1,z1@STEP", text));
+    }
+    const auto numbers = split(text.substr(prefix.size(), at - prefix.size()), ',');
+    if (numbers.size() != 6) {
+        throw ValueError(fmt::format("--select '{}': a box needs six numbers", text));
+    }
+    store::Box box{};
+    for (std::size_t i = 0; i < 6; ++i) {
+        box[i] = parse_number<double>(numbers[i], "--select");
+    }
+    for (int a = 0; a < 3; ++a) {
+        if (box[a] > box[a + 3]) {
+            std::swap(box[a], box[a + 3]);
+        }
+    }
+    r.select_box = box;
+    r.select_step = parse_number<std::size_t>(text.substr(at + 1), "--select step");
+}
+
+// "a:b", "a:" or ":b"
+void parse_steps(const std::string& text, filters::PathlineRequest& r) {
+    const auto colon = text.find(':');
+    if (colon == std::string::npos) {
+        throw ValueError(fmt::format("--steps '{}': expected FIRST:LAST", text));
+    }
+    if (colon > 0) {
+        r.first_step = parse_number<std::size_t>(text.substr(0, colon), "--steps");
+    }
+    if (colon + 1 < text.size()) {
+        r.last_step = parse_number<std::size_t>(text.substr(colon + 1), "--steps");
+    }
+}
+
+}  // namespace
+
+Action setup_pathlines(CLI::App& app) {
+    auto r = std::make_shared<PathlinesRequest>();
+    app.add_option("store", r->store, "The Granary store")->required();
+    auto* ids = app.add_option("--ids", r->ids, "Particle IDs, comma-separated: 1,5,9");
+    auto* all = app.add_flag("--all", r->all, "Every particle (streamed in batches)");
+    auto* select = app.add_option("--select", r->select,
+                                  "The particles inside a box at a step: "
+                                  "box:x0,y0,z0,x1,y1,z1@STEP");
+    ids->excludes(all)->excludes(select);
+    all->excludes(select);
+    app.add_option("--steps", r->steps, "Steps FIRST:LAST (inclusive; either may be left out)");
+    app.add_option("--every", r->every, "Every N-th step")->check(CLI::PositiveNumber);
+    app.add_option("--attributes", r->attributes,
+                   "Attributes along the lines, comma-separated (default: all)");
+    app.add_option("-o,--output", r->output, "paths.vtp (ParaView) or paths.csv")->required();
+    app.add_flag("--json", r->json, "Print the summary as JSON");
+    app.add_flag("--quiet", r->quiet, "No progress bar and no summary");
+    return [r]() {
+        filters::PathlineRequest q;
+        for (const auto& w : split(r->ids, ',')) {
+            q.ids.push_back(parse_number<std::uint64_t>(w, "--ids"));
+        }
+        q.all = r->all;
+        if (!r->select.empty()) {
+            parse_select(r->select, q);
+        }
+        if (q.ids.empty() && !q.all && !q.select_box) {
+            throw ValueError("choose particles with --ids, --all or --select");
+        }
+        if (!r->steps.empty()) {
+            parse_steps(r->steps, q);
+        }
+        q.every = r->every;
+        q.attributes = split(r->attributes, ',');
+        const std::filesystem::path out = r->output;
+        std::unique_ptr<filters::PathlineSink> sink;
+        if (out.extension() == ".vtp") {
+            sink = std::make_unique<filters::VtpPathlineSink>(out);
+        } else if (out.extension() == ".csv") {
+            sink = std::make_unique<filters::CsvPathlineSink>(out);
+        } else {
+            throw ValueError(fmt::format("-o '{}': write .vtp or .csv", r->output));
+        }
+        const auto store = store::Store::open(r->store);
+        const auto s = filters::extract_pathlines(store, q, *sink, !r->quiet && !r->json);
+        if (r->json) {
+            fmt::print("{}\n", nlohmann::json{{"output", r->output},
+                                              {"particles", s.particles},
+                                              {"lines", s.lines},
+                                              {"samples", s.samples},
+                                              {"batches", s.batches}}
+                                   .dump(2));
+        } else if (!r->quiet) {
+            fmt::print("{}: {} lines of {} particles, {} points\n", r->output, s.lines, s.particles,
+                       s.samples);
+        }
+        return kOk;
+    };
+}
+
+}  // namespace granary::cli

@@ -73,7 +73,8 @@ endif()
 
 # The real binary, run as a user would.
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/cli_test.sh
-    $<TARGET_FILE:granary> ${CMAKE_CURRENT_BINARY_DIR}/cli-work)
+    $<TARGET_FILE:granary> ${CMAKE_CURRENT_BINARY_DIR}/cli-work
+    ${PROJECT_SOURCE_DIR}/schemas/store-manifest.schema.json)
 set_tests_properties(cli PROPERTIES LABELS "unit;cli" TIMEOUT 300)
 
 # Tests of separate components, each registered from its own file.

@@ -11,6 +11,7 @@ packages=(
     libgtest-dev libgmock-dev libbenchmark-dev
     clang-14 libclang-rt-14-dev clang-format clang-tidy
     libegl-dev libgl-dev libepoxy-dev libgbm-dev
+    python3-jsonschema
 )
 
 missing=()

@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # End-to-end tests of the real `granary` binary: help, clear errors with exit code 2 for bad
-# arguments, and no half-written output folder when generation fails or is killed.
+# arguments, no half-written output folder when generation fails or is killed, and the store
+# commands (convert, info, verify, pathlines, export). Usage: cli_test.sh GRANARY WORK SCHEMA
 set -u
 granary=$1
 work=$2
+schema=${3:-}  # schemas/store-manifest.schema.json
 rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
 passed=0
 failed=0
@@ -65,6 +67,44 @@ kill -9 "$pid" 2>/dev/null
 wait "$pid" 2>/dev/null
 expect killed-not-visible test ! -e killed
 expect staging-was-used bash -c 'ls -d .killed.partial-* >/dev/null 2>&1'
+
+# The store: convert, info, verify, pathlines, export; clear errors; schema-valid manifest.
+"$granary" generate conveyor conv --particles 3000 --steps 6 --quiet >/dev/null
+check convert 0 "6 of 6 steps written" -- "$granary" convert conv/conveyor.case conv.granary
+check convert-help 0 "--ids" -- "$granary" convert --help
+check convert-exists 2 "already exists" -- "$granary" convert conv/conveyor.case conv.granary
+check convert-order-refused 2 "same particle count" -- "$granary" convert conv/conveyor.case \
+    o.granary --ids order
+expect no-store-after-error test ! -e o.granary
+check convert-no-case 1 "missing.case" -- "$granary" convert missing.case m.granary
+check store-info 0 "attribute  velocity" -- "$granary" info conv.granary
+check store-info-json 0 '"compression_ratio"' -- "$granary" info conv.granary --json
+expect manifest-matches-schema /usr/bin/python3 -c "import json, jsonschema, sys
+jsonschema.validate(json.load(open('conv.granary/manifest.json')), json.load(open(sys.argv[1])))" \
+    "$schema"
+check verify 0 "" -- "$granary" verify conv.granary
+check pathlines-csv 0 "lines of 3 particles" -- "$granary" pathlines conv.granary --ids 1,2,3 \
+    -o p.csv
+expect csv-header bash -c 'head -1 p.csv | grep -q "^id,step,time,x,y,z,radius,velocity_0"'
+check pathlines-box 0 "lines of" -- "$granary" pathlines conv.granary --steps 1:4 --every 2 \
+    --select box:-10,-10,-10,10,10,10@1 -o box.vtp
+check pathlines-bad-box 2 "six numbers" -- "$granary" pathlines conv.granary --select box:1,2@0 \
+    -o x.vtp
+check pathlines-none 2 "choose particles" -- "$granary" pathlines conv.granary -o x.vtp
+check pathlines-bad-attr 2 "has no attribute 'speed'" -- "$granary" pathlines conv.granary \
+    --all --attributes speed -o x.csv
+check export-step 0 "surface files" -- "$granary" export conv.granary --step 2 -o s2.vtp
+expect export-surface bash -c 'ls s2_*.vtp >/dev/null'
+check export-all 0 "6 steps" -- "$granary" export conv.granary --all -o run.pvd
+expect pvd-written test -f run.pvd
+check export-bad-step 2 "out of range" -- "$granary" export conv.granary --step 99 -o s.vtp
+check not-a-store 1 "no manifest.json" -- "$granary" info conv
+# Damage: a flipped byte is named by verify and by the reader.
+cp -r conv.granary bad.granary
+chunk=$(ls bad.granary/chunks/*.gch | head -1)
+printf '\xff\xff\xff\xff' | dd of="$chunk" bs=1 seek=200 conv=notrunc status=none
+check verify-damage 1 "checksum" -- "$granary" verify bad.granary
+check export-damage 1 "checksum" -- "$granary" export bad.granary --step 0 -o d.vtp
 
 echo "$passed passed, $failed failed"
 [[ $failed -eq 0 ]]

@@ -1,8 +1,16 @@
-// `granary demo`: the data set and summary that README's first command shows.
+// `granary demo`: the data set and summary that README's first command shows: the ribbon
+// blender generated as EnSight, converted into a store, and the pathlines of a few particles
+// written for ParaView and as CSV.
+#include <fmt/format.h>
+
 #include <memory>
 
+#include "converters/ensight_to_store.h"
+#include "filters/pathlines/csv_sink.h"
+#include "filters/pathlines/vtp_sink.h"
 #include "tools/granary/command_table.h"
 #include "tools/granary/generate_command.h"
+#include "tools/granary/store_info.h"
 
 namespace granary::cli {
 
@@ -16,6 +24,25 @@ Action setup_demo(CLI::App& app) {
         request.force = true;
         const auto summary = run_generate(request);
         print_summary(summary, request);
+
+        const auto store = *out / "ribbon-blender.granary";
+        convert::ConvertOptions options;
+        options.replace = true;
+        const auto c =
+            convert::convert_ensight(request.out_dir / summary.case_file, store, options);
+        fmt::print("\nconverted in {:.1f} s:\n", c.seconds);
+        print_store_info(store.string(), false);
+
+        // A few particles from the core and from the shell of the bed.
+        filters::PathlineRequest paths;
+        paths.ids = {1, 2500, 25000, 50000, 75000, 99999};
+        const auto s = store::Store::open(store);
+        filters::VtpPathlineSink vtp(*out / "pathlines.vtp");
+        const auto p = filters::extract_pathlines(s, paths, vtp);
+        filters::CsvPathlineSink csv(*out / "pathlines.csv");
+        (void)filters::extract_pathlines(s, paths, csv);
+        fmt::print("\npathlines of {} particles ({} points): {} and {}\n", p.particles, p.samples,
+                   (*out / "pathlines.vtp").string(), (*out / "pathlines.csv").string());
         return kOk;
     };
 }

@@ -231,9 +231,10 @@ TEST(ParticleTracker, AWrongTimeStepEndsEveryMovingParticleQuickly) {
     constexpr std::size_t n = kSide * kSide * kSide;
     std::vector<float> xyz(3 * n), velocity(3 * n);
     for (std::size_t i = 0; i < n; ++i) {
-        xyz[3 * i] = static_cast<float>(i % kSide) * 0.01F;
-        xyz[3 * i + 1] = static_cast<float>((i / kSide) % kSide) * 0.01F;
-        xyz[3 * i + 2] = static_cast<float>(i / (kSide * kSide)) * 0.01F;
+        const std::size_t lattice[3] = {i % kSide, (i / kSide) % kSide, i / (kSide * kSide)};
+        for (std::size_t a = 0; a < 3; ++a) {
+            xyz[3 * i + a] = static_cast<float>(lattice[a]) * 0.01F;
+        }
         velocity[3 * i] = 1.0F;
     }
     const std::vector<float> radius(n, 0.003F);

@@ -114,6 +114,27 @@ class StepSource {
 
     const tracking::TrackingStats& tracking() const { return tracker_.stats(); }
 
+    /// --append with --ids order: every step must have the count the store's steps have.
+    void expect_count(std::size_t n) { first_count_ = n; }
+
+    /// --append with --ids track: the tracker continues from the store's last step.
+    void resume_tracking(const store::Store& s) {
+        const auto& m = s.manifest();
+        const auto last = s.read_step(m.steps.size() - 1);
+        tracking::StepParticles sp;
+        sp.xyz = last.position;
+        const auto names = s.attribute_names({});
+        for (std::size_t a = 0; a < names.size(); ++a) {
+            const auto nc = m.attribute(names[a])->components;
+            if (names[a] == "velocity" && nc == 3) {
+                sp.velocity = last.attributes[a];
+            } else if (names[a] == "radius" && nc == 1) {
+                sp.radius = last.attributes[a];
+            }
+        }
+        tracker_.resume(sp, last.ids, m.ids.max + 1);
+    }
+
   private:
     void resolve_ids(std::size_t step, store::ParticleStep& p, std::size_t n) {
         p.ids.resize(n);
@@ -151,11 +172,11 @@ class StepSource {
                 return;
             }
             case IdSource::order:
-                if (step > 0 && n != first_count_) {
+                if (first_count_ && n != *first_count_) {
                     throw ValueError(fmt::format(
-                        "--ids order needs the same particle count at every step: step 0 has "
+                        "--ids order needs the same particle count at every step: the first has "
                         "{}, step {} has {} (use --ids track)",
-                        first_count_, step, n));
+                        *first_count_, step, n));
                 }
                 first_count_ = n;
                 for (std::size_t i = 0; i < n; ++i) {
@@ -231,7 +252,7 @@ class StepSource {
     tracking::ParticleTracker tracker_;
     ensight::StepData data_;
     std::vector<Topology> previous_;
-    std::size_t first_count_ = 0;
+    std::optional<std::size_t> first_count_;
 };
 
 struct Batch {
@@ -293,11 +314,6 @@ ConvertSummary convert_ensight(const std::filesystem::path& case_file,
             throw ValueError(fmt::format("the store's IDs come from '{}', not '{}'", m.ids.source,
                                          id_source_name(options.ids)));
         }
-        if (options.ids == IdSource::track) {
-            throw ValueError(
-                "--append with --ids track is not supported: the tracker's state of the last "
-                "stored step is not kept in the store");
-        }
         if (m.attributes.size() != layout.attributes.size()) {
             throw ValueError("the run's particle variables differ from the store's");
         }
@@ -340,6 +356,12 @@ ConvertSummary convert_ensight(const std::filesystem::path& case_file,
     ConvertSummary summary;
     summary.steps_total = run.step_count();
     StepSource source(run, layout, options);
+    if (options.append && options.ids == IdSource::track && first_step > 0) {
+        source.resume_tracking(store::Store::open(store_path));
+    }
+    if (options.append && options.ids == IdSource::order && first_step > 0) {
+        source.expect_count(writer->manifest().steps.back().particles);
+    }
     ProgressBar bar("convert", total, options.progress);
     std::size_t next_step = first_step;
     std::size_t next_chunk = writer->next_chunk();
@@ -384,8 +406,13 @@ ConvertSummary convert_ensight(const std::filesystem::path& case_file,
                     bar.advance(b->topology_here.size());
                 }));
     if (options.ids == IdSource::track) {
+        // Appended runs add to what the store's earlier conversions counted.
         const auto& t = source.tracking();
-        writer->set_tracking_stats(t.linked, t.ambiguous, t.born, t.ended);
+        const auto& before = writer->manifest().ids;
+        const bool add = options.append;
+        writer->set_tracking_stats(
+            t.linked + (add ? before.linked : 0), t.ambiguous + (add ? before.ambiguous : 0),
+            t.born + (add ? before.born : 0), t.ended + (add ? before.ended : 0));
     }
     writer->finish();
     bar.finish();

@@ -21,6 +21,7 @@
 // keeps the previous step in cell order too, so that memory is read nearly in sequence however
 // the files shuffle the particles. Buffers are kept from call to call (TrackerWorkspace).
 
+#include <fmt/format.h>
 #include <oneapi/tbb/blocked_range.h>
 #include <oneapi/tbb/parallel_for.h>
 #include <oneapi/tbb/parallel_sort.h>
@@ -552,6 +553,25 @@ ParticleTracker::ParticleTracker(TrackerOptions options)
 ParticleTracker::~ParticleTracker() = default;
 ParticleTracker::ParticleTracker(ParticleTracker&&) noexcept = default;
 ParticleTracker& ParticleTracker::operator=(ParticleTracker&&) noexcept = default;
+
+void ParticleTracker::resume(const StepParticles& step, std::span<const std::uint64_t> ids,
+                             std::uint64_t next_id) {
+    check_step(step, options_, 0.0);
+    if (ids.size() * 3 != step.xyz.size()) {
+        throw ValueError(
+            fmt::format("resume: {} IDs for {} particles", ids.size(), step.xyz.size() / 3));
+    }
+    for (const auto id : ids) {
+        if (id == 0 || id >= next_id) {
+            throw ValueError(fmt::format("resume: ID {} is not below the next ID {}", id, next_id));
+        }
+    }
+    xyz_.assign(step.xyz.begin(), step.xyz.end());
+    velocity_.assign(step.velocity.begin(), step.velocity.end());
+    radius_.assign(step.radius.begin(), step.radius.end());
+    ids_.assign(ids.begin(), ids.end());
+    next_id_ = next_id;
+}
 
 std::vector<std::uint64_t> ParticleTracker::next(const StepParticles& step, double dt) {
     check_step(step, options_, dt);

@@ -66,6 +66,12 @@ class ParticleTracker {
     /// leaves the tracker as it was.
     std::vector<std::uint64_t> next(const StepParticles& step, double dt);
 
+    /// Continues from a step read back instead of tracked here (the last step of a store that
+    /// more steps are appended to): its particles, their IDs, and the next unused ID. Throws
+    /// ValueError for inconsistent sizes, leaving the tracker as it was.
+    void resume(const StepParticles& step, std::span<const std::uint64_t> ids,
+                std::uint64_t next_id);
+
     /// Totals over all calls.
     [[nodiscard]] const TrackingStats& stats() const { return total_; }
     /// Counts for the last call.

@@ -345,10 +345,9 @@ TEST(ConvertEnsight, RefusesWhatDoesNotFitTheRun) {
     EXPECT_THROW((void)convert_ensight(case_file, out, o), ValueError);
 }
 
-TEST(ConvertEnsight, AppendAddsNewStepsWithoutRewritingOldChunks) {
-    const Variant v{"append",           "ribbon-blender",  1200, Dialect::gold,
-                    Encoding::c_binary, ByteOrder::little, true, true,
-                    IdSource::file};
+// Converts the first 5 of 9 steps, appends the rest, and compares with a fresh conversion.
+void expect_append_equals_fresh(const Variant& v) {
+    SCOPED_TRACE(v.name);
     const auto case_file = generate(v, 9);
     // The run as it was after 5 steps: the same files, a case file listing 5 time values.
     const auto early = case_file.parent_path() / "early.case";
@@ -364,16 +363,18 @@ TEST(ConvertEnsight, AppendAddsNewStepsWithoutRewritingOldChunks) {
         const auto tv = s.find("time values:");
         ASSERT_NE(tv, std::string::npos);
         std::string times = "time values:";
-        for (int k = 0; k < 5; ++k) {
-            times += fmt::format(" {}", 0.02 * k);
+        const auto full = ensight::EnsightRun::open(case_file);
+        for (std::size_t k = 0; k < 5; ++k) {
+            times += fmt::format(" {}", full.times()[k]);
         }
         s = s.substr(0, tv) + times + "\n";
         std::ofstream(early) << s;
     }
-    const auto out = testing::scratch_path("append.granary");
+    const auto out = testing::scratch_path(std::string(v.name) + ".granary");
     fs::remove_all(out);
     ConvertOptions o;
     o.progress = false;
+    o.ids = v.source;
     o.store.steps_per_chunk = 2;
     (void)convert_ensight(early, out, o);
     const auto before = store::read_manifest(out);
@@ -389,7 +390,7 @@ TEST(ConvertEnsight, AppendAddsNewStepsWithoutRewritingOldChunks) {
     EXPECT_EQ(old_reader.step_count(), 5u);
     EXPECT_EQ(old_reader.read_step(4).ids, after.read_step(4).ids);
     // Equal to a fresh conversion of the whole run.
-    const auto fresh_path = testing::scratch_path("append-fresh.granary");
+    const auto fresh_path = testing::scratch_path(std::string(v.name) + "-fresh.granary");
     fs::remove_all(fresh_path);
     o.append = false;
     (void)convert_ensight(case_file, fresh_path, o);
@@ -407,6 +408,23 @@ TEST(ConvertEnsight, AppendAddsNewStepsWithoutRewritingOldChunks) {
             ASSERT_TRUE(same_bits(&a.attributes[1][3 * ao[k]], &b.attributes[1][3 * bo[k]], 3));
         }
     }
+    EXPECT_EQ(after.manifest().ids.max, fresh.manifest().ids.max);
+    EXPECT_EQ(after.manifest().ids.linked, fresh.manifest().ids.linked);
+}
+
+TEST(ConvertEnsight, AppendAddsNewStepsWithoutRewritingOldChunks) {
+    expect_append_equals_fresh({"append", "ribbon-blender", 1200, Dialect::gold, Encoding::c_binary,
+                                ByteOrder::little, true, true, IdSource::file});
+}
+
+TEST(ConvertEnsight, AppendWithTrackingContinuesTheIdsOfTheStoresLastStep) {
+    expect_append_equals_fresh({"append-track", "conveyor", 3000, Dialect::gold, Encoding::c_binary,
+                                ByteOrder::little, false, true, IdSource::track});
+}
+
+TEST(ConvertEnsight, AppendWithOrderIdsKeepsTheCountCheck) {
+    expect_append_equals_fresh({"append-order", "ribbon-blender", 1000, Dialect::ensight6,
+                                Encoding::c_binary, ByteOrder::big, false, false, IdSource::order});
 }
 
 }  // namespace

@@ -395,7 +395,7 @@ ConvertSummary convert_ensight(const std::filesystem::path& case_file,
                     return b;
                 }) &
             tbb::make_filter<std::shared_ptr<Batch>, void>(
-                tbb::filter_mode::serial_in_order, [&](std::shared_ptr<Batch> b) {
+                tbb::filter_mode::serial_in_order, [&](const std::shared_ptr<Batch>& b) {
                     for (const auto& s : b->steps) {
                         summary.particles_written += s.particles.count();
                     }

@@ -45,6 +45,7 @@ struct BlockKey {
     std::uint32_t index = 0;
     std::string name;
 
+    // NOLINTNEXTLINE(modernize-use-nullptr): clang-tidy 14 misreads the defaulted comparison
     friend auto operator<=>(const BlockKey&, const BlockKey&) = default;
 };
 
@@ -83,10 +84,10 @@ class ChunkWriter {
              const EncodedBlock& block);
     /// Encodes and appends `values`.
     template <typename T>
-    void add_values(BlockKey key, ValueType type, std::uint8_t components,
+    void add_values(const BlockKey& key, ValueType type, std::uint8_t components,
                     std::span<const T> values, Codec preferred) {
         const auto bytes = std::as_bytes(values);
-        add(std::move(key), type, components, bytes.size(),
+        add(key, type, components, bytes.size(),
             encode_block(bytes, value_size(type), preferred));
     }
     ChunkSeal finish();

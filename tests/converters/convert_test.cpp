@@ -18,7 +18,10 @@
 
 #include "core/error.h"
 #include "filters/pathlines/pathlines.h"
+#include "formats/ensight/case_file_writer.h"
 #include "formats/ensight/ensight_run.h"
+#include "formats/ensight/geometry_writer.h"
+#include "formats/ensight/variable_writer.h"
 #include "formats/store/store_reader.h"
 #include "tests/support/scratch.h"
 #include "tools/generate/dem_case.h"
@@ -425,6 +428,66 @@ TEST(ConvertEnsight, AppendWithTrackingContinuesTheIdsOfTheStoresLastStep) {
 TEST(ConvertEnsight, AppendWithOrderIdsKeepsTheCountCheck) {
     expect_append_equals_fresh({"append-order", "ribbon-blender", 1000, Dialect::ensight6,
                                 Encoding::c_binary, ByteOrder::big, false, false, IdSource::order});
+}
+
+TEST(ConvertEnsight, IdVariableGivesTheIdsAndIsNotKeptAsAnAttribute) {
+    // As VTK's EnSight writer does: file-order numbers as IDs, the real IDs in a float variable.
+    const auto dir = testing::scratch_path("id-variable");
+    fs::create_directories(dir);
+    const ensight::WriteOptions w{Dialect::gold, Encoding::c_binary, ByteOrder::little, IdMode::off,
+                                  IdMode::off};
+    ensight::CaseFile c;
+    c.measured_file = "p.***.mgeo";
+    ensight::Part wall;
+    wall.number = 1;
+    wall.name = "wall";
+    wall.x = {0.0f, 1.0f, 1.0f, 0.0f};
+    wall.y = {0.0f, 0.0f, 1.0f, 1.0f};
+    wall.z = {0.0f, 0.0f, 0.0f, 0.0f};
+    wall.blocks.push_back({ensight::ElementType::quad4, {0, 1, 2, 3}, {}, {}, {}});
+    ensight::write_geometry(dir / "wall.geo", std::vector<ensight::Part>{wall}, w, "wall");
+    c.model_file = "wall.geo";
+    c.model_transient = false;
+    c.variables = {{"scalar per measured node", "pid", "p.***.pid", true},
+                   {"scalar per measured node", "radius", "p.***.radius", true}};
+    std::vector<std::vector<float>> true_ids = {{40, 7, 1000, 3}, {7, 3, 40, 1000, 55}};
+    for (int s = 0; s < 2; ++s) {
+        const auto& ids = true_ids[static_cast<std::size_t>(s)];
+        ensight::MeasuredParticles m;
+        std::vector<float> radius;
+        for (std::size_t i = 0; i < ids.size(); ++i) {
+            m.ids.push_back(static_cast<std::int32_t>(i + 1));
+            m.xyz.insert(m.xyz.end(), {ids[i], 2.0f * ids[i], static_cast<float>(s)});
+            radius.push_back(0.001f * ids[i]);
+        }
+        ensight::write_measured_geometry(dir / ensight::step_file_name(c.measured_file, s), m, w,
+                                         "particles");
+        ensight::write_measured_variable(dir / ensight::step_file_name("p.***.pid", s), ids, 1, w,
+                                         "pid");
+        ensight::write_measured_variable(dir / ensight::step_file_name("p.***.radius", s), radius,
+                                         1, w, "radius");
+        c.times.push_back(0.5 * s);
+    }
+    ensight::write_case_file(dir / "p.case", c);
+    ConvertOptions o;
+    o.progress = false;
+    o.ids = IdSource::variable;
+    o.id_variable = "pid";
+    const auto out = testing::scratch_path("id-variable.granary");
+    fs::remove_all(out);
+    (void)convert_ensight(dir / "p.case", out, o);
+    const auto store = store::Store::open(out);
+    EXPECT_EQ(store.attribute_names({}), std::vector<std::string>{"radius"});
+    for (std::size_t s = 0; s < 2; ++s) {
+        const auto p = store.read_step(s);
+        ASSERT_EQ(p.count(), true_ids[s].size());
+        for (std::size_t i = 0; i < p.count(); ++i) {
+            // Each particle's x was written as its true ID, its radius as ID / 1000.
+            EXPECT_EQ(static_cast<float>(p.ids[i]), p.position[3 * i]);
+            EXPECT_EQ(p.attributes[0][i], 0.001f * static_cast<float>(p.ids[i]));
+        }
+    }
+    EXPECT_EQ(store.manifest().ids.max, 1000u);
 }
 
 }  // namespace

@@ -188,6 +188,43 @@ ParticleStep Store::read_step(std::size_t step, const std::vector<std::string>& 
                 columns.push_back(manifest_.attribute(n));
             }
             const auto index = row_ids(info.chunk);
+            if (!box && presence.empty()) {
+                // Every row present and wanted: each block decodes straight into the output.
+                ParticleStep p;
+                p.time = info.time;
+                p.ids = index->row_ids;
+                p.position.resize(3 * R);
+                p.attributes.resize(names.size());
+                for (std::size_t a = 0; a < names.size(); ++a) {
+                    p.attributes[a].resize(R *
+                                           static_cast<std::size_t>(columns[a + 1]->components));
+                }
+                tbb::parallel_for(std::size_t{0}, bricks * columns.size(), [&](std::size_t job) {
+                    const std::size_t b = job / columns.size();
+                    const std::size_t a = job % columns.size();
+                    const auto nc = static_cast<std::size_t>(columns[a]->components);
+                    const std::size_t first = b * B * nc;
+                    const std::size_t n = (std::min(R, (b + 1) * B) - b * B) * nc;
+                    auto& out = a == 0 ? p.position : p.attributes[a - 1];
+                    const auto& e = entry(
+                        c, {BlockKind::column, si, static_cast<std::uint32_t>(b), columns[a]->name},
+                        step);
+                    if (e.raw_size != n * sizeof(float)) {
+                        throw FormatError(
+                            c.path().string(), std::nullopt, e.offset,
+                            fmt::format("column '{}' brick {}: {} bytes, expected {}",
+                                        columns[a]->name, b, e.raw_size, n * sizeof(float)));
+                    }
+                    c.read(e, std::as_writable_bytes(std::span<float>(out.data() + first, n)));
+                });
+                if (R != info.particles) {
+                    throw FormatError(
+                        c.path().string(), std::nullopt, std::nullopt,
+                        fmt::format("step {} holds {} particles, the manifest lists {}", step, R,
+                                    info.particles));
+                }
+                return p;
+            }
             // Per chosen brick: the rows kept (present, inside the box) and their values.
             struct Piece {
                 std::vector<std::uint32_t> rows;

@@ -1,33 +1,13 @@
 #include "filters/pathlines/csv_sink.h"
 
 #include <fmt/format.h>
-#include <unistd.h>
 
-#include <cerrno>
-#include <cstring>
-
-#include "core/error.h"
+#include <iterator>
 
 namespace granary::filters {
 
-CsvPathlineSink::CsvPathlineSink(std::filesystem::path path)
-    : path_(std::move(path)),
-      temporary_(path_.parent_path() /
-                 fmt::format(".{}.tmp-{}", path_.filename().string(), ::getpid())) {
-    file_ = std::fopen(temporary_.c_str(), "wb");
-    if (file_ == nullptr) {
-        throw IoError(
-            fmt::format("cannot create '{}': {}", temporary_.string(), std::strerror(errno)));
-    }
-}
-
-CsvPathlineSink::~CsvPathlineSink() {
-    if (file_ != nullptr) {
-        std::fclose(file_);
-        std::error_code ignored;
-        std::filesystem::remove(temporary_, ignored);
-    }
-}
+CsvPathlineSink::CsvPathlineSink(const std::filesystem::path& path)
+    : file_(path, "partial", std::size_t{1} << 20) {}
 
 void CsvPathlineSink::begin(const std::vector<std::string>& attributes,
                             const std::vector<int>& components) {
@@ -43,7 +23,7 @@ void CsvPathlineSink::begin(const std::vector<std::string>& attributes,
         }
     }
     header += "\n";
-    std::fwrite(header.data(), 1, header.size(), file_);
+    file_.write(header);
 }
 
 void CsvPathlineSink::line(const Pathline& line) {
@@ -59,22 +39,12 @@ void CsvPathlineSink::line(const Pathline& line) {
             }
         }
         row_ += '\n';
-        if (std::fwrite(row_.data(), 1, row_.size(), file_) != row_.size()) {
-            throw IoError(
-                fmt::format("cannot write '{}': {}", temporary_.string(), std::strerror(errno)));
-        }
+        file_.write(row_);
     }
 }
 
 void CsvPathlineSink::finish() {
-    const bool ok = std::fflush(file_) == 0 && ::fsync(::fileno(file_)) == 0;
-    std::fclose(file_);
-    file_ = nullptr;
-    if (!ok) {
-        std::filesystem::remove(temporary_);
-        throw IoError(fmt::format("cannot write '{}'", temporary_.string()));
-    }
-    std::filesystem::rename(temporary_, path_);
+    file_.commit();
 }
 
 }  // namespace granary::filters

@@ -3,19 +3,17 @@
 // the attributes (vectors as name_0, name_1, name_2). Written to a temporary name and renamed
 // when complete.
 
-#include <cstdio>
 #include <filesystem>
+#include <string>
 
+#include "core/staged_file.h"
 #include "filters/pathlines/pathlines.h"
 
 namespace granary::filters {
 
 class CsvPathlineSink final : public PathlineSink {
   public:
-    explicit CsvPathlineSink(std::filesystem::path path);
-    ~CsvPathlineSink() override;
-    CsvPathlineSink(const CsvPathlineSink&) = delete;
-    CsvPathlineSink& operator=(const CsvPathlineSink&) = delete;
+    explicit CsvPathlineSink(const std::filesystem::path& path);
 
     void begin(const std::vector<std::string>& attributes,
                const std::vector<int>& components) override;
@@ -23,9 +21,7 @@ class CsvPathlineSink final : public PathlineSink {
     void finish() override;
 
   private:
-    std::filesystem::path path_;
-    std::filesystem::path temporary_;
-    std::FILE* file_ = nullptr;
+    StagedFile file_;
     std::vector<int> components_;
     std::string row_;
 };

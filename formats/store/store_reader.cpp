@@ -25,6 +25,20 @@ bool meets(const float* b, const Box& box) {
     return true;
 }
 
+// The step's presence flags, one per row; empty when every row is present.
+std::vector<std::uint8_t> read_presence(const ChunkReader& c, std::uint32_t step,
+                                        std::size_t rows) {
+    std::vector<std::uint8_t> presence;
+    if (const auto* e = c.find({BlockKind::presence, step, 0, ""})) {
+        presence = c.read_values<std::uint8_t>(*e);
+        if (presence.size() != rows) {
+            throw FormatError(c.path().string(), std::nullopt, e->offset,
+                              "the presence block does not cover every row");
+        }
+    }
+    return presence;
+}
+
 bool inside(const float* p, const Box& box) {
     for (int a = 0; a < 3; ++a) {
         if (!(p[a] >= box[a] && p[a] <= box[a + 3])) {
@@ -157,14 +171,7 @@ ParticleStep Store::read_step(std::size_t step, const std::vector<std::string>& 
             const std::size_t B = manifest_.brick_rows;
             const std::size_t bricks = (R + B - 1) / B;
             const auto si = info.index;
-            std::vector<std::uint8_t> presence;
-            if (const auto* e = c.find({BlockKind::presence, si, 0, ""})) {
-                presence = c.read_values<std::uint8_t>(*e);
-                if (presence.size() != R) {
-                    throw FormatError(c.path().string(), std::nullopt, e->offset,
-                                      "the presence block does not cover every row");
-                }
-            }
+            const auto presence = read_presence(c, si, R);
             const auto counts =
                 c.read_values<std::uint32_t>(entry(c, {BlockKind::brick_counts, si, 0, ""}, step));
             std::vector<float> bounds;
@@ -389,14 +396,7 @@ Trajectories Store::read_trajectories(std::span<const std::uint64_t> ids, std::s
                 for (std::size_t step = s0; step <= s1; ++step) {
                     const auto si = static_cast<std::uint32_t>(step - ci.first_step);
                     const std::size_t ts = step - first;
-                    std::vector<std::uint8_t> presence;
-                    if (const auto* e = c.find({BlockKind::presence, si, 0, ""})) {
-                        presence = c.read_values<std::uint8_t>(*e);
-                        if (presence.size() != R) {
-                            throw FormatError(c.path().string(), std::nullopt, e->offset,
-                                              "the presence block does not cover every row");
-                        }
-                    }
+                    const auto presence = read_presence(c, si, R);
                     tbb::parallel_for(std::size_t{0}, bricks.size(), [&](std::size_t k) {
                         const auto [b, begin] = bricks[k];
                         const std::size_t end =

@@ -3,7 +3,6 @@
 add_library(granary_vtk_xml STATIC
     value_type.cpp
     xml_text.cpp
-    staged_file.cpp
     polydata_document.cpp
     polydata_writer.cpp
     polydata_files.cpp

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "formats/vtk_xml/staged_file.h"
+#include "core/staged_file.h"
 #include "formats/vtk_xml/value_type.h"
 
 namespace granary::vtk_xml {

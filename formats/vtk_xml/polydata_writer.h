@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "formats/vtk_xml/polydata_document.h"
-#include "formats/vtk_xml/staged_file.h"
+#include "core/staged_file.h"
 #include "formats/vtk_xml/value_type.h"
 
 namespace granary::vtk_xml {

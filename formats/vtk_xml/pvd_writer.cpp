@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "core/error.h"
-#include "formats/vtk_xml/staged_file.h"
+#include "core/staged_file.h"
 #include "formats/vtk_xml/xml_text.h"
 
 namespace fs = std::filesystem;

@@ -75,7 +75,8 @@ Action setup_info(CLI::App& app) {
         ->required();
     app.add_flag("--json", *json, "Print the same as JSON");
     return [path, json]() -> int {
-        if (std::filesystem::is_directory(*path)) {
+        if (std::filesystem::is_directory(*path) ||
+            std::filesystem::path(*path).extension() == ".granary") {
             return print_store_info(*path, *json);
         }
         const auto run = EnsightRun::open(*path);

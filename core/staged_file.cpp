@@ -1,4 +1,4 @@
-#include "formats/vtk_xml/staged_file.h"
+#include "core/staged_file.h"
 
 #include <fmt/format.h>
 #include <unistd.h>
@@ -14,7 +14,7 @@
 
 namespace fs = std::filesystem;
 
-namespace granary::vtk_xml {
+namespace granary {
 namespace {
 
 // Process id plus a counter keeps two writers aimed at the same target (in this process or
@@ -130,4 +130,4 @@ void StagedFile::copy_to(StagedFile& out) const {
     }
 }
 
-}  // namespace granary::vtk_xml
+}  // namespace granary

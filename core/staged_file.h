@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <string_view>
 
-namespace granary::vtk_xml {
+namespace granary {
 
 /// A buffered file `.<target name>.<tag>-<pid>-<n>` beside `target`, removed unless committed.
 class StagedFile {
@@ -44,4 +44,4 @@ class StagedFile {
     bool owns_path_ = true;
 };
 
-}  // namespace granary::vtk_xml
+}  // namespace granary

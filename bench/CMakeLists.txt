@@ -9,3 +9,17 @@ target_link_libraries(ensight_read_bench PRIVATE granary_formats benchmark::benc
     VTK::CommonCore VTK::CommonDataModel VTK::IOEnSight)
 vtk_module_autoinit(TARGETS ensight_read_bench MODULES ${VTK_LIBRARIES})
 granary_target_warnings(ensight_read_bench)
+
+add_executable(store_bench store_bench.cpp)
+target_link_libraries(store_bench PRIVATE granary_converters granary_store granary_generate
+    benchmark::benchmark)
+granary_target_warnings(store_bench)
+
+find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel CommonExecutionModel
+    FiltersGeneral IOEnSight)
+add_executable(pathlines_vtk_bench pathlines_vtk_bench.cpp)
+target_link_libraries(pathlines_vtk_bench PRIVATE granary_converters granary_store
+    granary_pathlines granary_generate VTK::CommonCore VTK::CommonDataModel
+    VTK::CommonExecutionModel VTK::FiltersGeneral VTK::IOEnSight)
+vtk_module_autoinit(TARGETS pathlines_vtk_bench MODULES ${VTK_LIBRARIES})
+granary_target_warnings(pathlines_vtk_bench)

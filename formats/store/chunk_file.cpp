@@ -299,6 +299,12 @@ ChunkSeal ChunkWriter::finish() {
                                   path_.string(), ec.message()));
     }
     finished_ = true;
+    // The rename itself on disk, before a manifest can list the chunk.
+    const int dir = ::open(path_.parent_path().c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (dir >= 0) {
+        ::fsync(dir);
+        ::close(dir);
+    }
     return {offset_ + directory.size(), h.directory_hash, raw_bytes_};
 }
 
@@ -312,14 +318,16 @@ ChunkReader::ChunkReader(std::filesystem::path path, const ChunkSeal& seal)
     }
     struct stat st {};
     if (::fstat(fd_, &st) != 0) {
-        throw IoError(fmt::format("cannot stat chunk '{}': {}", path_.string(), os_error()));
+        const auto error = os_error();
+        ::close(fd_);
+        throw IoError(fmt::format("cannot stat chunk '{}': {}", path_.string(), error));
     }
     size_ = static_cast<std::uint64_t>(st.st_size);
     if (size_ != seal.bytes) {
         ::close(fd_);
         throw FormatError(
             path_.string(), std::nullopt, std::nullopt,
-            fmt::format("the chunk has {} bytes, the manifest lists {}", size_, seal.bytes));
+            fmt::format("the chunk has {} bytes, the manifest lists {} bytes", size_, seal.bytes));
     }
     try {
         std::array<std::byte, kChunkHeaderSize> header{};

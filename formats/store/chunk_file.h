@@ -87,8 +87,7 @@ class ChunkWriter {
     void add_values(const BlockKey& key, ValueType type, std::uint8_t components,
                     std::span<const T> values, Codec preferred) {
         const auto bytes = std::as_bytes(values);
-        add(key, type, components, bytes.size(),
-            encode_block(bytes, value_size(type), preferred));
+        add(key, type, components, bytes.size(), encode_block(bytes, value_size(type), preferred));
     }
     ChunkSeal finish();
 

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -66,6 +67,22 @@ class Reader {
             fail(where + "/" + key, "expected a non-negative integer");
         }
         return v.get<std::uint64_t>();
+    }
+
+    std::uint32_t unsigned32(const json& j, const std::string& where, const char* key) const {
+        const auto v = unsigned_int(j, where, key);
+        if (v > std::numeric_limits<std::uint32_t>::max()) {
+            fail(where + "/" + key, "expected a 32-bit value");
+        }
+        return static_cast<std::uint32_t>(v);
+    }
+
+    int bounded(const json& j, const std::string& where, const char* key, int lo, int hi) const {
+        const auto v = integer(j, where, key);
+        if (v < lo || v > hi) {
+            fail(where + "/" + key, fmt::format("expected {} to {}", lo, hi));
+        }
+        return static_cast<int>(v);
     }
 
     std::int64_t integer(const json& j, const std::string& where, const char* key) const {
@@ -204,7 +221,14 @@ std::string manifest_to_json(const Manifest& m) {
     }
     j["raw_bytes"] = m.raw_bytes();
     j["stored_bytes"] = m.stored_bytes();
-    return j.dump(2) + "\n";
+    try {
+        return j.dump(2) + "\n";
+    } catch (const json::type_error& e) {
+        // A name or path that is not UTF-8 (an EnSight variable name in Latin-1, say).
+        throw ValueError(fmt::format(
+            "the manifest cannot be written: its names and paths must be UTF-8 text ({})",
+            e.what()));
+    }
 }
 
 Manifest manifest_from_json(std::string_view text, const std::string& file) {
@@ -213,6 +237,10 @@ Manifest manifest_from_json(std::string_view text, const std::string& file) {
         j = json::parse(text);
     } catch (const json::parse_error& e) {
         throw FormatError(file, std::nullopt, e.byte > 0 ? e.byte - 1 : 0,
+                          fmt::format("the manifest is not valid JSON: {}", e.what()));
+    } catch (const json::exception& e) {
+        // Well-formed text the parser still refuses, e.g. a number too large for a double.
+        throw FormatError(file, std::nullopt, std::nullopt,
                           fmt::format("the manifest is not valid JSON: {}", e.what()));
     }
     const Reader r(file);
@@ -229,8 +257,8 @@ Manifest manifest_from_json(std::string_view text, const std::string& file) {
     const auto& src = r.member(j, "", "source");
     m.source = {r.string(src, "/source", "path"), r.string(src, "/source", "format"),
                 r.string(src, "/source", "encoding")};
-    m.brick_rows = static_cast<std::uint32_t>(r.unsigned_int(j, "", "brick_rows"));
-    m.steps_per_chunk = static_cast<std::uint32_t>(r.unsigned_int(j, "", "steps_per_chunk"));
+    m.brick_rows = r.unsigned32(j, "", "brick_rows");
+    m.steps_per_chunk = r.unsigned32(j, "", "steps_per_chunk");
     if (m.brick_rows == 0 || m.steps_per_chunk == 0) {
         r.fail("/brick_rows", "brick_rows and steps_per_chunk must be positive");
     }
@@ -257,10 +285,7 @@ Manifest manifest_from_json(std::string_view text, const std::string& file) {
         }
         info.type = *type;
         info.codec = *codec;
-        info.components = static_cast<int>(r.integer(a, where, "components"));
-        if (info.components < 1 || info.components > 16) {
-            r.fail(where + "/components", "expected 1 to 16");
-        }
+        info.components = r.bounded(a, where, "components", 1, 16);
         info.min = r.numbers(a, where, "min");
         info.max = r.numbers(a, where, "max");
         m.attributes.push_back(std::move(info));
@@ -276,10 +301,9 @@ Manifest manifest_from_json(std::string_view text, const std::string& file) {
         if (location != "node" && location != "element") {
             r.fail(where + "/location", "expected \"node\" or \"element\"");
         }
-        m.part_variables.push_back(
-            {r.string(part_variables[i], where, "name"),
-             static_cast<int>(r.integer(part_variables[i], where, "components")),
-             location == "element"});
+        m.part_variables.push_back({r.string(part_variables[i], where, "name"),
+                                    r.bounded(part_variables[i], where, "components", 1, 16),
+                                    location == "element"});
     }
     const auto& chunks = r.array(j, "", "chunks");
     std::uint64_t next_step = 0;
@@ -298,7 +322,8 @@ Manifest manifest_from_json(std::string_view text, const std::string& file) {
         info.seal.bytes = r.unsigned_int(c, where, "bytes");
         info.seal.raw_bytes = r.unsigned_int(c, where, "raw_bytes");
         info.seal.directory_hash = r.hash(c, where, "directory_hash");
-        if (info.first_step != next_step || info.steps == 0) {
+        if (info.first_step != next_step || info.steps == 0 ||
+            info.steps > std::numeric_limits<std::uint64_t>::max() - next_step) {
             r.fail(where,
                    fmt::format("expected a chunk starting at step {} with steps", next_step));
         }
@@ -309,8 +334,8 @@ Manifest manifest_from_json(std::string_view text, const std::string& file) {
     for (std::size_t i = 0; i < topologies.size(); ++i) {
         const auto where = fmt::format("/topologies/{}", i);
         TopologyInfo t;
-        t.chunk = static_cast<std::uint32_t>(r.unsigned_int(topologies[i], where, "chunk"));
-        t.index = static_cast<std::uint32_t>(r.unsigned_int(topologies[i], where, "index"));
+        t.chunk = r.unsigned32(topologies[i], where, "chunk");
+        t.index = r.unsigned32(topologies[i], where, "index");
         if (t.chunk >= m.chunks.size() || t.index >= m.chunks[t.chunk].steps) {
             r.fail(where, "names a chunk or step that the manifest does not list");
         }
@@ -318,7 +343,8 @@ Manifest manifest_from_json(std::string_view text, const std::string& file) {
         for (std::size_t k = 0; k < parts.size(); ++k) {
             const auto pw = fmt::format("{}/parts/{}", where, k);
             PartInfo p;
-            p.number = static_cast<int>(r.integer(parts[k], pw, "number"));
+            p.number = r.bounded(parts[k], pw, "number", std::numeric_limits<int>::min(),
+                                 std::numeric_limits<int>::max());
             p.name = r.string(parts[k], pw, "name");
             p.nodes = r.unsigned_int(parts[k], pw, "nodes");
             const auto& elements = r.array(parts[k], pw, "elements");
@@ -342,9 +368,9 @@ Manifest manifest_from_json(std::string_view text, const std::string& file) {
         StepInfo info;
         info.time = r.number(s, where, "time");
         info.particles = r.unsigned_int(s, where, "particles");
-        info.chunk = static_cast<std::uint32_t>(r.unsigned_int(s, where, "chunk"));
-        info.index = static_cast<std::uint32_t>(r.unsigned_int(s, where, "index"));
-        info.topology = static_cast<std::int32_t>(r.integer(s, where, "topology"));
+        info.chunk = r.unsigned32(s, where, "chunk");
+        info.index = r.unsigned32(s, where, "index");
+        info.topology = r.bounded(s, where, "topology", -1, std::numeric_limits<int>::max());
         if (info.chunk >= m.chunks.size() || m.chunks[info.chunk].first_step + info.index != i) {
             r.fail(where, "chunk and index do not place this step");
         }

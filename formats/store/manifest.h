@@ -110,7 +110,8 @@ struct Manifest {
     [[nodiscard]] const AttributeInfo* attribute(const std::string& name) const;
 };
 
-/// The manifest as JSON text (2-space indent).
+/// The manifest as JSON text (2-space indent). Throws ValueError when a name or path is not
+/// UTF-8 (JSON text must be).
 [[nodiscard]] std::string manifest_to_json(const Manifest& m);
 /// Parses and checks a manifest: throws FormatError naming `file` and the JSON path of the
 /// first value that is missing, of the wrong type or inconsistent.

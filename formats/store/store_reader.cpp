@@ -97,14 +97,23 @@ std::vector<std::string> Store::attribute_names(const std::vector<std::string>& 
     return out;
 }
 
-const ChunkReader& Store::chunk(std::size_t number) const {
+std::shared_ptr<const ChunkReader> Store::chunk(std::size_t number) const {
     const std::lock_guard lock(mutex_);
-    auto& slot = chunks_[number];
-    if (!slot) {
-        const auto& info = manifest_.chunks.at(number);
-        slot = std::make_unique<ChunkReader>(path_ / info.file, info.seal);
+    for (std::size_t i = 0; i < chunks_.size(); ++i) {
+        if (chunks_[i].first == number) {
+            auto hit = chunks_[i];
+            chunks_.erase(chunks_.begin() + static_cast<std::ptrdiff_t>(i));
+            chunks_.push_back(hit);
+            return hit.second;
+        }
     }
-    return *slot;
+    const auto& info = manifest_.chunks.at(number);
+    auto reader = std::make_shared<const ChunkReader>(path_ / info.file, info.seal);
+    if (chunks_.size() >= kOpenChunks) {
+        chunks_.erase(chunks_.begin());  // readers still in use elsewhere stay open until done
+    }
+    chunks_.emplace_back(number, reader);
+    return reader;
 }
 
 const BlockEntry& Store::entry(const ChunkReader& c, const BlockKey& key, std::size_t step) const {
@@ -124,12 +133,29 @@ std::shared_ptr<const Store::ChunkIndex> Store::row_ids(std::size_t number) cons
             return last_index_.second;
         }
     }
-    const auto& c = chunk(number);
+    const auto c_reader = chunk(number);
+    const auto& c = *c_reader;
     const auto rows = manifest_.chunks.at(number).rows;
     const std::size_t B = manifest_.brick_rows;
+    const std::size_t blocks = (rows + B - 1) / B;
+    // The manifest has no checksum: its row count must match the directory before it sizes
+    // anything.
+    std::uint64_t listed = 0;
+    std::size_t id_blocks = 0;
+    for (const auto& e : c.entries()) {
+        if (e.key.kind == BlockKind::sorted_ids) {
+            listed += e.values();
+            ++id_blocks;
+        }
+    }
+    if (listed != rows || id_blocks != blocks) {
+        throw FormatError(c.path().string(), std::nullopt, std::nullopt,
+                          fmt::format("the chunk's ID index holds {} IDs in {} blocks, the "
+                                      "manifest lists {} rows",
+                                      listed, id_blocks, rows));
+    }
     auto index = std::make_shared<ChunkIndex>();
     index->row_ids.resize(rows);
-    const std::size_t blocks = (rows + B - 1) / B;
     tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
         const auto idx = static_cast<std::uint32_t>(b);
         const auto ids =
@@ -166,7 +192,8 @@ ParticleStep Store::read_step(std::size_t step, const std::vector<std::string>& 
     return with_context(
         fmt::format("reading step {} (t = {}) of store '{}'", step, info.time, path_.string()),
         [&] {
-            const auto& c = chunk(info.chunk);
+            const auto c_reader = chunk(info.chunk);
+            const auto& c = *c_reader;
             const std::size_t R = manifest_.chunks[info.chunk].rows;
             const std::size_t B = manifest_.brick_rows;
             const std::size_t bricks = (R + B - 1) / B;
@@ -343,7 +370,8 @@ Trajectories Store::read_trajectories(std::span<const std::uint64_t> ids, std::s
         with_context(
             fmt::format("reading trajectories from chunk {} of store '{}'", cn, path_.string()),
             [&] {
-                const auto& c = chunk(cn);
+                const auto c_reader = chunk(cn);
+                const auto& c = *c_reader;
                 const auto& ci = manifest_.chunks[cn];
                 const std::size_t R = ci.rows;
                 // Rows of the wanted particles, through the fences and the ID blocks they point at.
@@ -464,8 +492,10 @@ std::vector<PartStep> Store::read_parts(std::size_t step) const {
     return with_context(
         fmt::format("reading the parts of step {} of store '{}'", step, path_.string()), [&] {
             const auto& topo = manifest_.topologies[static_cast<std::size_t>(info.topology)];
-            const auto& tc = chunk(topo.chunk);
-            const auto& c = chunk(info.chunk);
+            const auto tc_reader = chunk(topo.chunk);
+            const auto& tc = *tc_reader;
+            const auto c_reader = chunk(info.chunk);
+            const auto& c = *c_reader;
             std::vector<PartStep> parts;
             for (std::size_t k = 0; k < topo.parts.size(); ++k) {
                 const auto& pi = topo.parts[k];

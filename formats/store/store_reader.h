@@ -43,6 +43,8 @@ struct Trajectories {
 
 class Store {
   public:
+    static constexpr std::size_t kOpenChunks = 32;
+
     /// Opens the store at `path`: reads and checks the manifest. Chunks are opened when first
     /// needed.
     static Store open(const std::filesystem::path& path);
@@ -78,7 +80,8 @@ class Store {
   private:
     struct ChunkIndex;
     Store() = default;
-    [[nodiscard]] const ChunkReader& chunk(std::size_t number) const;
+    /// The reader of chunk `number`; at most kOpenChunks stay open (one descriptor each).
+    [[nodiscard]] std::shared_ptr<const ChunkReader> chunk(std::size_t number) const;
     [[nodiscard]] std::shared_ptr<const ChunkIndex> row_ids(std::size_t number) const;
     [[nodiscard]] const BlockEntry& entry(const ChunkReader& c, const BlockKey& key,
                                           std::size_t step) const;
@@ -86,7 +89,8 @@ class Store {
     std::filesystem::path path_;
     Manifest manifest_;
     mutable std::mutex mutex_;
-    mutable std::map<std::size_t, std::unique_ptr<ChunkReader>> chunks_;
+    // Open chunk readers, most recently used last.
+    mutable std::vector<std::pair<std::size_t, std::shared_ptr<const ChunkReader>>> chunks_;
     mutable std::pair<std::size_t, std::shared_ptr<const ChunkIndex>> last_index_;
 };
 

@@ -85,10 +85,18 @@ class ChunkCheck {
         }
         read_every_block();
         check_directory_totals();
-        check_ids();
-        check_topologies();
-        for (std::size_t k = 0; k < steps_.size(); ++k) {
-            check_step(steps_[k]);
+        try {
+            // Rows and bricks come from the manifest, which has no checksum: they are held to
+            // the chunk's ID index before anything is sized by them.
+            if (rows_match_index()) {
+                check_ids();
+                check_topologies();
+                for (const auto step : steps_) {
+                    check_step(step);
+                }
+            }
+        } catch (const Error& e) {
+            problem(std::nullopt, "", without_path(e.what(), reader_->path()));
         }
         std::vector<std::size_t> intact;
         if (chunk_damaged_) {
@@ -135,9 +143,10 @@ class ChunkCheck {
         tbb::parallel_for(std::size_t{0}, entries.size(), [&](std::size_t i) {
             const auto& e = entries[i];
             if (e.raw_size > info_.seal.raw_bytes) {
-                failure[i] = fmt::format("decodes to {} bytes, more than the {} the manifest lists "
-                                         "for the whole chunk",
-                                         e.raw_size, info_.seal.raw_bytes);
+                failure[i] = fmt::format(
+                    "decodes to {} bytes, more than the {} the manifest lists "
+                    "for the whole chunk",
+                    e.raw_size, info_.seal.raw_bytes);
                 return;
             }
             try {
@@ -222,6 +231,22 @@ class ChunkCheck {
     std::size_t brick_size(std::size_t b) const {
         const std::size_t B = m_.brick_rows;
         return std::min<std::size_t>(B, static_cast<std::size_t>(info_.rows) - b * B);
+    }
+
+    bool rows_match_index() {
+        std::uint64_t indexed = 0;
+        for (const auto& e : reader_->entries()) {
+            if (e.key.kind == BlockKind::sorted_ids) {
+                indexed += e.values();
+            }
+        }
+        if (indexed != info_.rows) {
+            problem(std::nullopt, "sorted ids",
+                    fmt::format("the ID index holds {} particles, the manifest lists {} rows{}",
+                                indexed, info_.rows, steps_text()));
+            return false;
+        }
+        return true;
     }
 
     void check_ids() {
@@ -365,9 +390,8 @@ class ChunkCheck {
         }
         for (const auto& a : m_.attributes) {
             for (std::size_t b = 0; b < nb; ++b) {
-                (void)expect(step,
-                             {BlockKind::column, si, static_cast<std::uint32_t>(b), a.name}, a.type,
-                             brick_size(b) * static_cast<std::size_t>(a.components),
+                (void)expect(step, {BlockKind::column, si, static_cast<std::uint32_t>(b), a.name},
+                             a.type, brick_size(b) * static_cast<std::size_t>(a.components),
                              a.components);
             }
         }

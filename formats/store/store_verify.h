@@ -29,9 +29,9 @@ struct VerifyProblem {
 };
 
 struct VerifyReport {
-    std::size_t chunks = 0;          ///< chunks the manifest lists
-    std::size_t steps = 0;           ///< steps the manifest lists
-    std::size_t blocks_checked = 0;  ///< blocks read and checked against their checksums
+    std::size_t chunks = 0;           ///< chunks the manifest lists
+    std::size_t steps = 0;            ///< steps the manifest lists
+    std::size_t blocks_checked = 0;   ///< blocks read and checked against their checksums
     std::uint64_t bytes_checked = 0;  ///< their stored bytes
     std::size_t steps_intact = 0;     ///< steps with every block intact that read back whole
     /// The first `max_problems` problems, in chunk and block order.

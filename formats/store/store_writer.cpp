@@ -29,6 +29,8 @@ StoreWriter::StoreWriter(std::filesystem::path path, Manifest header, const Stor
     manifest_.chunks.clear();
     manifest_.steps.clear();
     manifest_.topologies.clear();
+    // Names that cannot be written (not UTF-8) are refused now, not after every chunk.
+    (void)manifest_to_json(manifest_);
     std::filesystem::create_directories(staged_->path() / "chunks");
 }
 
@@ -39,6 +41,12 @@ StoreWriter StoreWriter::append(const std::filesystem::path& path) {
     w.appending_ = true;
     // Leftovers of an append that was killed: temporaries, and chunks the manifest never listed.
     std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(path, ec)) {
+        if (e.path().filename().string().rfind(std::string(".") + kManifestName + ".tmp-", 0) ==
+            0) {
+            std::filesystem::remove(e.path(), ec);
+        }
+    }
     for (const auto& e : std::filesystem::directory_iterator(path / "chunks", ec)) {
         const auto name = "chunks/" + e.path().filename().string();
         bool listed = false;
@@ -92,6 +100,9 @@ void StoreWriter::commit(BuiltChunk chunk) {
         }
         s.topology = topology;
         manifest_.steps.push_back(s);
+    }
+    if (!manifest_.topologies.empty() && manifest_.topologies.back().chunk == number) {
+        (void)manifest_to_json(manifest_);  // part names must be writable too
     }
     for (std::size_t a = 0; a < manifest_.attributes.size() && a < chunk.min.size(); ++a) {
         auto& info = manifest_.attributes[a];

@@ -1,13 +1,16 @@
 #!/usr/bin/env bash
 # Seeds the fuzz corpora from the real samples (when ../shared is there) and from generated
-# runs, then runs each fuzzer for SECONDS seconds. Usage: tests/fuzz/run.sh SECONDS [GRANARY]
+# runs (EnSight files, and the manifests and chunk files of stores converted from them), then
+# runs each fuzzer for SECONDS seconds. Usage: tests/fuzz/run.sh SECONDS [GRANARY]
+# The fuzzers are taken from build/fuzz (the fuzz preset), or from $GRANARY_FUZZ_BUILD.
 set -euo pipefail
 seconds=${1:-60}
 granary=${2:-build/release/tools/granary/granary}
 root=$(cd "$(dirname "$0")/../.." && pwd)
+build=${GRANARY_FUZZ_BUILD:-$root/build/fuzz}
 out=$root/build/fuzz-corpus
 samples=$root/../shared/ensight-samples
-mkdir -p "$out/case" "$out/geometry" "$out/variable"
+mkdir -p "$out/case" "$out/geometry" "$out/variable" "$out/store_manifest" "$out/store_chunk"
 
 if [[ -d $samples ]]; then
     find "$samples" -type f \( -iname '*.case' -o -iname '*.encas' \) -exec cp -t "$out/case" {} +
@@ -30,15 +33,30 @@ if [[ -x $granary ]]; then
         done
         rm -rf "$dir"
     done
+    # Stores: changing counts (presence blocks), moving parts, node variables; one and two
+    # steps per chunk, bricks of 64 rows so that columns have several bricks.
+    for variant in "conveyor 120 3 2" "ribbon-blender 150 2 1" "spouted-bed 1200 1 1"; do
+        read -r name particles steps per_chunk <<<"$variant"
+        dir=$(mktemp -d)
+        "$granary" generate "$name" "$dir/run" --particles "$particles" --steps "$steps" \
+            --quiet >/dev/null
+        "$granary" convert "$dir/run/$name.case" "$dir/run.granary" --steps-per-chunk \
+            "$per_chunk" --brick-rows 64 --quiet
+        cp "$dir/run.granary/manifest.json" "$out/store_manifest/generated-$name.json"
+        for f in "$dir"/run.granary/chunks/*.gch; do
+            cp "$f" "$out/store_chunk/generated-$name-$(basename "$f")"
+        done
+        rm -rf "$dir"
+    done
 fi
 
 status=0
-for target in case_file geometry variable; do
+for target in case_file geometry variable store_manifest store_chunk; do
     corpus=$out/$target
     [[ $target == case_file ]] && corpus=$out/case
     echo "fuzz: ${target}_fuzzer for ${seconds} s on $(ls "$corpus" | wc -l) seeds"
     mkdir -p "$root/build/fuzz-findings/$target"
-    if ! "$root/build/fuzz/tests/fuzz/${target}_fuzzer" "$corpus" -max_total_time="$seconds" \
+    if ! "$build/tests/fuzz/${target}_fuzzer" "$corpus" -max_total_time="$seconds" \
         -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 \
         -artifact_prefix="$root/build/fuzz-findings/$target/" 2>"$root/build/fuzz-$target.log"; then
         echo "fuzz: ${target}_fuzzer FOUND A PROBLEM, see build/fuzz-$target.log"

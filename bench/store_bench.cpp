@@ -610,6 +610,16 @@ void section_read(const Settings& s) {
         check(p);
         return t;
     };
+    // As a viewer or converter steps through a run: into the same ParticleStep each time.
+    store::ParticleStep reused;
+    auto later_into = [&] {
+        (void)st.read_step(2, {"position"}, nowhere);  // chunk 0's index cached
+        const Stopwatch watch;
+        st.read_step_into(1, {}, std::nullopt, reused);
+        const auto t = watch.elapsed();
+        check(reused);
+        return t;
+    };
     auto open_and_read = [&] {
         const Stopwatch watch;
         const auto fresh = store::Store::open(run.store);
@@ -632,7 +642,8 @@ void section_read(const Settings& s) {
         first_of_chunk();
         later_in_chunk();
     }
-    const auto t = interleaved({raw_read, first_of_chunk, later_in_chunk, open_and_read}, s.reps);
+    const auto t =
+        interleaved({raw_read, first_of_chunk, later_in_chunk, open_and_read, later_into}, s.reps);
     const auto t_seq = interleaved({sequence}, s.slow_reps)[0];
     std::printf("\n### Loading one step: %s particles, all %zu attributes, %.1f MB decoded\n\n",
                 with_commas(particles).c_str(), names.size() + 1, mb(raw_bytes));
@@ -652,6 +663,7 @@ void section_read(const Settings& s) {
     row("read_step, first step of a chunk (ID index decoded)", t[1], true);
     row("read_step, later step of the chunk (ID index cached)", t[2], true);
     row("Store::open + read_step(0)", t[3], false);
+    row("read_step_into, later step of the chunk, arrays reused", t[4], true);
     char what[96];
     std::snprintf(what, sizeof what, "read_step of steps 0..%zu in order, per step", S - 1);
     row(what, t_seq, true);

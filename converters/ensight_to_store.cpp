@@ -45,7 +45,7 @@ struct VariableLayout {
 VariableLayout layout_of(const EnsightRun& run, const ConvertOptions& o) {
     VariableLayout l;
     l.attributes.push_back(
-        {"position", store::ValueType::float32, 3, store::Codec::shuffle_zstd, {}, {}});
+        {"position", store::ValueType::float32, 3, o.store.column_codec, {}, {}});
     for (const auto& v : run.definition().variables) {
         const int nc = ensight::component_count(v.shape);
         std::vector<std::string> names = {v.name};
@@ -58,7 +58,7 @@ VariableLayout layout_of(const EnsightRun& run, const ConvertOptions& o) {
                     continue;  // it becomes the IDs
                 }
                 l.attributes.push_back(
-                    {n, store::ValueType::float32, nc, store::Codec::shuffle_zstd, {}, {}});
+                    {n, store::ValueType::float32, nc, o.store.column_codec, {}, {}});
             } else if (v.location == VariableLocation::node ||
                        v.location == VariableLocation::element) {
                 l.part_variables.push_back({n, nc, v.location == VariableLocation::element});

@@ -1,5 +1,6 @@
 #include "filters/pathlines/csv_sink.h"
 
+#include <fmt/compile.h>
 #include <fmt/format.h>
 
 #include <iterator>
@@ -30,12 +31,14 @@ void CsvPathlineSink::line(const Pathline& line) {
     for (std::size_t k = 0; k < line.steps.size(); ++k) {
         row_.clear();
         // Shortest round-trip formatting: the values read back exactly.
-        fmt::format_to(std::back_inserter(row_), "{},{},{},{},{},{}", line.id, line.steps[k],
-                       line.times[k], line.xyz[3 * k], line.xyz[3 * k + 1], line.xyz[3 * k + 2]);
+        fmt::format_to(std::back_inserter(row_), FMT_COMPILE("{},{},{},{},{},{}"), line.id,
+                       line.steps[k], line.times[k], line.xyz[3 * k], line.xyz[3 * k + 1],
+                       line.xyz[3 * k + 2]);
         for (std::size_t a = 0; a < line.values.size(); ++a) {
             const auto nc = static_cast<std::size_t>(components_[a]);
             for (std::size_t c = 0; c < nc; ++c) {
-                fmt::format_to(std::back_inserter(row_), ",{}", line.values[a][nc * k + c]);
+                fmt::format_to(std::back_inserter(row_), FMT_COMPILE(",{}"),
+                               line.values[a][nc * k + c]);
             }
         }
         row_ += '\n';

@@ -1,6 +1,7 @@
 find_package(zstd CONFIG REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 add_library(granary_store
     block_codec.cpp
     chunk_file.cpp
@@ -12,5 +13,5 @@ add_library(granary_store
 )
 target_include_directories(granary_store PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(granary_store PUBLIC granary_core TBB::tbb
-    PRIVATE fmt::fmt nlohmann_json::nlohmann_json zstd::libzstd_shared PkgConfig::XXHASH)
+    PRIVATE fmt::fmt nlohmann_json::nlohmann_json zstd::libzstd_shared PkgConfig::XXHASH PkgConfig::LZ4)
 granary_target_warnings(granary_store)

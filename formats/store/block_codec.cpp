@@ -1,6 +1,7 @@
 #include "formats/store/block_codec.h"
 
 #include <fmt/format.h>
+#include <lz4.h>
 #include <xxhash.h>
 #include <zstd.h>
 
@@ -15,8 +16,8 @@ namespace {
 
 constexpr std::array<std::string_view, 7> kTypeNames = {"float32", "float64", "int32", "uint32",
                                                         "int64",   "uint64",  "uint8"};
-constexpr std::array<std::string_view, 4> kCodecNames = {"raw", "shuffle-zstd",
-                                                         "delta-shuffle-zstd", "constant"};
+constexpr std::array<std::string_view, 5> kCodecNames = {
+    "raw", "shuffle-zstd", "delta-shuffle-zstd", "constant", "shuffle-lz4"};
 
 // Byte k of value i goes to k * n + i. Fixed element sizes let the compiler unroll the inner
 // loop; the shuffle runs over every byte a step loads.
@@ -143,6 +144,36 @@ void zstd_decompress(std::span<const std::byte> in, std::span<std::byte> out) {
     }
 }
 
+std::vector<std::byte> lz4_compress(std::span<const std::byte> in) {
+    if (in.size() > static_cast<std::size_t>(LZ4_MAX_INPUT_SIZE)) {
+        throw ValueError(fmt::format("a block of {} bytes is too large for LZ4", in.size()));
+    }
+    const int size = static_cast<int>(in.size());
+    std::vector<std::byte> out(static_cast<std::size_t>(LZ4_compressBound(size)));
+    const int n = LZ4_compress_default(reinterpret_cast<const char*>(in.data()),
+                                       reinterpret_cast<char*>(out.data()), size,
+                                       static_cast<int>(out.size()));
+    if (n <= 0) {
+        throw ValueError(fmt::format("LZ4 could not compress {} bytes", in.size()));
+    }
+    out.resize(static_cast<std::size_t>(n));
+    return out;
+}
+
+void lz4_decompress(std::span<const std::byte> in, std::span<std::byte> out) {
+    if (in.size() > static_cast<std::size_t>(LZ4_MAX_INPUT_SIZE) ||
+        out.size() > static_cast<std::size_t>(LZ4_MAX_INPUT_SIZE) * 255) {
+        throw ValueError("the block is too large for LZ4");
+    }
+    const int n = LZ4_decompress_safe(reinterpret_cast<const char*>(in.data()),
+                                      reinterpret_cast<char*>(out.data()),
+                                      static_cast<int>(in.size()), static_cast<int>(out.size()));
+    if (n < 0 || static_cast<std::size_t>(n) != out.size()) {
+        throw ValueError(
+            fmt::format("the block does not decompress to the {} bytes expected", out.size()));
+    }
+}
+
 void check_element(std::size_t size, std::size_t element) {
     if (element < 1 || element > 8 || size % element != 0) {
         throw ValueError(
@@ -203,14 +234,16 @@ EncodedBlock encode_block(std::span<const std::byte> raw, std::size_t element_si
         b.bytes.assign(raw.begin(), raw.begin() + static_cast<std::ptrdiff_t>(element_size));
         return b;
     }
-    if (preferred == Codec::shuffle_zstd || preferred == Codec::delta_shuffle_zstd) {
+    if (preferred == Codec::shuffle_zstd || preferred == Codec::delta_shuffle_zstd ||
+        preferred == Codec::shuffle_lz4) {
         std::vector<std::byte> shuffled(raw.size());
         if (preferred == Codec::delta_shuffle_zstd) {
             byte_shuffle(delta(raw, element_size), shuffled, element_size);
         } else {
             byte_shuffle(raw, shuffled, element_size);
         }
-        auto packed = zstd_compress(shuffled, level);
+        auto packed = preferred == Codec::shuffle_lz4 ? lz4_compress(shuffled)
+                                                      : zstd_compress(shuffled, level);
         if (packed.size() * 10 <= raw.size() * 9) {
             b.codec = preferred;
             b.bytes = std::move(packed);
@@ -238,14 +271,26 @@ void decode_block(Codec codec, std::span<const std::byte> stored, std::span<std:
                 throw ValueError(fmt::format("a constant block of {} bytes, expected {}",
                                              stored.size(), element_size));
             }
+            if (element_size == 4) {  // radius, material: a fill the compiler vectorises
+                std::uint32_t v = 0;
+                std::memcpy(&v, stored.data(), 4);
+                auto* words = reinterpret_cast<std::uint32_t*>(out.data());
+                std::fill(words, words + out.size() / 4, v);
+                return;
+            }
             for (std::size_t i = 0; i < out.size(); i += element_size) {
                 std::memcpy(out.data() + i, stored.data(), element_size);
             }
             return;
         case Codec::shuffle_zstd:
-        case Codec::delta_shuffle_zstd: {
+        case Codec::delta_shuffle_zstd:
+        case Codec::shuffle_lz4: {
             std::vector<std::byte> shuffled(out.size());
-            zstd_decompress(stored, shuffled);
+            if (codec == Codec::shuffle_lz4) {
+                lz4_decompress(stored, shuffled);
+            } else {
+                zstd_decompress(stored, shuffled);
+            }
             byte_unshuffle(shuffled, out, element_size);
             if (codec == Codec::delta_shuffle_zstd) {
                 undelta(out, element_size);

@@ -32,6 +32,9 @@ enum class Codec : std::uint8_t {
     delta_shuffle_zstd = 2,
     /// Every value the same: stored once.
     constant = 3,
+    /// Byte shuffle then LZ4: less compact than zstd, several times faster to decode (the
+    /// default for particle columns, which every step load decodes).
+    shuffle_lz4 = 4,
 };
 
 [[nodiscard]] std::size_t value_size(ValueType type);

@@ -198,7 +198,7 @@ std::vector<BlockEntry> parse_directory(std::span<const std::byte> bytes, std::u
         e.raw_size = get<std::uint64_t>(bytes, at + 32);
         e.hash = get<std::uint64_t>(bytes, at + 40);
         at += kEntryFixedSize;
-        if (!known_kind(kind) || codec > 3 || type > 6 || e.components == 0 ||
+        if (!known_kind(kind) || codec > 4 || type > 6 || e.components == 0 ||
             name_length > kMaxNameLength || at + name_length > bytes.size()) {
             throw ValueError(fmt::format("directory entry {} is malformed", i));
         }

@@ -183,13 +183,20 @@ std::shared_ptr<const Store::ChunkIndex> Store::row_ids(std::size_t number) cons
 
 ParticleStep Store::read_step(std::size_t step, const std::vector<std::string>& attributes,
                               const std::optional<Box>& box) const {
+    ParticleStep p;
+    read_step_into(step, attributes, box, p);
+    return p;
+}
+
+void Store::read_step_into(std::size_t step, const std::vector<std::string>& attributes,
+                           const std::optional<Box>& box, ParticleStep& p) const {
     if (step >= manifest_.steps.size()) {
         throw ValueError(fmt::format("step {} is out of range: the store has {} steps", step,
                                      manifest_.steps.size()));
     }
     const auto names = attribute_names(attributes);
     const auto& info = manifest_.steps[step];
-    return with_context(
+    with_context(
         fmt::format("reading step {} (t = {}) of store '{}'", step, info.time, path_.string()),
         [&] {
             const auto c_reader = chunk(info.chunk);
@@ -224,9 +231,8 @@ ParticleStep Store::read_step(std::size_t step, const std::vector<std::string>& 
             const auto index = row_ids(info.chunk);
             if (!box && presence.empty()) {
                 // Every row present and wanted: each block decodes straight into the output.
-                ParticleStep p;
                 p.time = info.time;
-                p.ids = index->row_ids;
+                p.ids.assign(index->row_ids.begin(), index->row_ids.end());
                 p.position.resize(3 * R);
                 p.attributes.resize(names.size());
                 for (std::size_t a = 0; a < names.size(); ++a) {
@@ -257,7 +263,7 @@ ParticleStep Store::read_step(std::size_t step, const std::vector<std::string>& 
                         fmt::format("step {} holds {} particles, the manifest lists {}", step, R,
                                     info.particles));
                 }
-                return p;
+                return;
             }
             // Per chosen brick: the rows kept (present, inside the box) and their values.
             struct Piece {
@@ -305,16 +311,18 @@ ParticleStep Store::read_step(std::size_t step, const std::vector<std::string>& 
                     }
                 }
             });
-            ParticleStep p;
             p.time = info.time;
             std::size_t total = 0;
             for (const auto& piece : pieces) {
                 total += piece.rows.size();
             }
+            p.ids.clear();
+            p.position.clear();
             p.ids.reserve(total);
             p.position.reserve(3 * total);
             p.attributes.resize(names.size());
             for (std::size_t a = 0; a < names.size(); ++a) {
+                p.attributes[a].clear();
                 p.attributes[a].reserve(total *
                                         static_cast<std::size_t>(columns[a + 1]->components));
             }
@@ -333,7 +341,6 @@ ParticleStep Store::read_step(std::size_t step, const std::vector<std::string>& 
                                   fmt::format("step {} holds {} particles, the manifest lists {}",
                                               step, total, info.particles));
             }
-            return p;
         });
 }
 

@@ -67,6 +67,10 @@ class Store {
     [[nodiscard]] ParticleStep read_step(std::size_t step,
                                          const std::vector<std::string>& attributes = {},
                                          const std::optional<Box>& box = std::nullopt) const;
+    /// The same into `out`, whose arrays are reused: a loop over steps of similar size neither
+    /// allocates nor zero-fills them.
+    void read_step_into(std::size_t step, const std::vector<std::string>& attributes,
+                        const std::optional<Box>& box, ParticleStep& out) const;
     /// Trajectories of `ids` (any order, duplicates ignored) over steps [first, last].
     [[nodiscard]] Trajectories read_trajectories(std::span<const std::uint64_t> ids,
                                                  std::size_t first, std::size_t last,

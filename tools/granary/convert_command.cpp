@@ -22,6 +22,7 @@ struct ConvertRequest {
     std::string case_file;
     std::string store;
     std::string ids = "file";
+    std::string codec = "lz4";
     convert::ConvertOptions options;
     bool json = false;
     bool quiet = false;
@@ -56,6 +57,10 @@ Action setup_convert(CLI::App& app) {
     app.add_option("--level", r->options.store.zstd_level, "zstd compression level")
         ->check(CLI::Range(-5, 19))
         ->capture_default_str();
+    app.add_option("--codec", r->codec,
+                   "Particle columns: lz4 (fastest to load) or zstd (smaller); both lossless")
+        ->check(CLI::IsMember({"lz4", "zstd"}))
+        ->capture_default_str();
     app.add_flag("--append", r->options.append,
                  "Add the run's steps that the store does not have yet (old chunks are kept)");
     app.add_flag("--force", r->options.replace, "Replace an existing store");
@@ -66,6 +71,8 @@ Action setup_convert(CLI::App& app) {
             r->ids = "variable";
         }
         r->options.ids = kIdSources.at(r->ids);
+        r->options.store.column_codec =
+            r->codec == "zstd" ? store::Codec::shuffle_zstd : store::Codec::shuffle_lz4;
         r->options.progress = !r->quiet && !r->json;
         const auto s = convert::convert_ensight(r->case_file, r->store, r->options);
         if (r->quiet) {

@@ -1,6 +1,7 @@
 // `granary`: the command line. Only this layer catches exceptions and chooses exit codes.
 #include <fmt/format.h>
 #include <fmt/ranges.h>
+#include <malloc.h>
 
 #include <string_view>
 #include <vector>
@@ -74,6 +75,11 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    // Step-sized buffers are freed and allocated again for every step; left to its defaults
+    // glibc hands them back to the system and the next step faults them in anew (about 5 µs a
+    // 4 KiB page on the reference machine: a quarter of a conversion's time). Keep them.
+    mallopt(M_MMAP_THRESHOLD, 1 << 30);
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
     try {
         return run(argc, argv);
     } catch (...) {

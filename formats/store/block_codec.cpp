@@ -16,8 +16,8 @@ namespace {
 
 constexpr std::array<std::string_view, 7> kTypeNames = {"float32", "float64", "int32", "uint32",
                                                         "int64",   "uint64",  "uint8"};
-constexpr std::array<std::string_view, 5> kCodecNames = {
-    "raw", "shuffle-zstd", "delta-shuffle-zstd", "constant", "shuffle-lz4"};
+constexpr std::array<std::string_view, 5> kCodecNames = {"raw", "shuffle-zstd",
+                                                         "delta-shuffle-zstd", "constant", "lz4"};
 
 // Byte k of value i goes to k * n + i. Fixed element sizes let the compiler unroll the inner
 // loop; the shuffle runs over every byte a step loads.
@@ -235,16 +235,23 @@ EncodedBlock encode_block(std::span<const std::byte> raw, std::size_t element_si
         return b;
     }
     if (preferred == Codec::shuffle_zstd || preferred == Codec::delta_shuffle_zstd ||
-        preferred == Codec::shuffle_lz4) {
-        std::vector<std::byte> shuffled(raw.size());
-        if (preferred == Codec::delta_shuffle_zstd) {
-            byte_shuffle(delta(raw, element_size), shuffled, element_size);
+        preferred == Codec::lz4) {
+        std::vector<std::byte> packed;
+        if (preferred == Codec::lz4) {
+            packed = lz4_compress(raw);
         } else {
-            byte_shuffle(raw, shuffled, element_size);
+            std::vector<std::byte> shuffled(raw.size());
+            if (preferred == Codec::delta_shuffle_zstd) {
+                byte_shuffle(delta(raw, element_size), shuffled, element_size);
+            } else {
+                byte_shuffle(raw, shuffled, element_size);
+            }
+            packed = zstd_compress(shuffled, level);
         }
-        auto packed = preferred == Codec::shuffle_lz4 ? lz4_compress(shuffled)
-                                                      : zstd_compress(shuffled, level);
-        if (packed.size() * 10 <= raw.size() * 9) {
+        // zstd is kept when it saves 10 %; LZ4, chosen for load speed, only when it saves a
+        // quarter: below that a raw block loads faster (a plain read into the output).
+        const std::size_t keep_percent = preferred == Codec::lz4 ? 75 : 90;
+        if (packed.size() * 100 <= raw.size() * keep_percent) {
             b.codec = preferred;
             b.bytes = std::move(packed);
             return b;
@@ -282,15 +289,13 @@ void decode_block(Codec codec, std::span<const std::byte> stored, std::span<std:
                 std::memcpy(out.data() + i, stored.data(), element_size);
             }
             return;
+        case Codec::lz4:
+            lz4_decompress(stored, out);
+            return;
         case Codec::shuffle_zstd:
-        case Codec::delta_shuffle_zstd:
-        case Codec::shuffle_lz4: {
+        case Codec::delta_shuffle_zstd: {
             std::vector<std::byte> shuffled(out.size());
-            if (codec == Codec::shuffle_lz4) {
-                lz4_decompress(stored, shuffled);
-            } else {
-                zstd_decompress(stored, shuffled);
-            }
+            zstd_decompress(stored, shuffled);
             byte_unshuffle(shuffled, out, element_size);
             if (codec == Codec::delta_shuffle_zstd) {
                 undelta(out, element_size);

@@ -32,9 +32,10 @@ enum class Codec : std::uint8_t {
     delta_shuffle_zstd = 2,
     /// Every value the same: stored once.
     constant = 3,
-    /// Byte shuffle then LZ4: less compact than zstd, several times faster to decode (the
-    /// default for particle columns, which every step load decodes).
-    shuffle_lz4 = 4,
+    /// LZ4 on the bytes as they are: less compact than zstd, several times faster to decode,
+    /// straight into the output (the default for particle columns, which every step load
+    /// decodes).
+    lz4 = 4,
 };
 
 [[nodiscard]] std::size_t value_size(ValueType type);
@@ -49,8 +50,8 @@ struct EncodedBlock {
 };
 
 /// Encodes `raw` (whole values of `element_size` bytes, 1 to 8) with `preferred`, or with
-/// `constant` when every value is the same, or `raw` when the codec saves less than 10 %
-/// (raw blocks stay readable row by row). `level` is zstd's.
+/// `constant` when every value is the same, or `raw` when the codec saves less than 10 % (zstd)
+/// or 25 % (LZ4, whose point is load speed). `level` is zstd's.
 [[nodiscard]] EncodedBlock encode_block(std::span<const std::byte> raw, std::size_t element_size,
                                         Codec preferred, int level = 1);
 

@@ -17,8 +17,8 @@ struct StoreOptions {
     std::uint32_t brick_rows = 4096;
     std::uint32_t steps_per_chunk = 8;
     int zstd_level = 1;
-    /// Codec of the particle columns: shuffle_lz4 loads fastest, shuffle_zstd is smaller.
-    Codec column_codec = Codec::shuffle_lz4;
+    /// Codec of the particle columns: lz4 loads fastest, shuffle_zstd is smaller.
+    Codec column_codec = Codec::lz4;
 };
 
 class StoreWriter {

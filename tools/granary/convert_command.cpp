@@ -58,8 +58,9 @@ Action setup_convert(CLI::App& app) {
         ->check(CLI::Range(-5, 19))
         ->capture_default_str();
     app.add_option("--codec", r->codec,
-                   "Particle columns: lz4 (fastest to load) or zstd (smaller); both lossless")
-        ->check(CLI::IsMember({"lz4", "zstd"}))
+                   "Particle columns: lz4 (fast to load), zstd (smaller) or raw (fastest to "
+                   "load, largest); all lossless")
+        ->check(CLI::IsMember({"lz4", "zstd", "raw"}))
         ->capture_default_str();
     app.add_flag("--append", r->options.append,
                  "Add the run's steps that the store does not have yet (old chunks are kept)");
@@ -71,8 +72,9 @@ Action setup_convert(CLI::App& app) {
             r->ids = "variable";
         }
         r->options.ids = kIdSources.at(r->ids);
-        r->options.store.column_codec =
-            r->codec == "zstd" ? store::Codec::shuffle_zstd : store::Codec::shuffle_lz4;
+        r->options.store.column_codec = r->codec == "zstd"  ? store::Codec::shuffle_zstd
+                                        : r->codec == "raw" ? store::Codec::raw
+                                                            : store::Codec::lz4;
         r->options.progress = !r->quiet && !r->json;
         const auto s = convert::convert_ensight(r->case_file, r->store, r->options);
         if (r->quiet) {

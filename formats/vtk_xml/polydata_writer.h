@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "formats/vtk_xml/polydata_document.h"
 #include "core/staged_file.h"
+#include "formats/vtk_xml/polydata_document.h"
 #include "formats/vtk_xml/value_type.h"
 
 namespace granary::vtk_xml {

@@ -12,3 +12,8 @@ if(GRANARY_BUILD_VTK_TESTS)
     vtk_module_autoinit(TARGETS vtk_xml_vtk_test MODULES VTK::CommonCore VTK::CommonDataModel
         VTK::IOXML VTK::IOXMLParser)
 endif()
+
+# GCC 12 reports a false maybe-uninitialized inside <regex> (std::function in the NFA states)
+# when the test is built with -O2 and ASan; the warning is in the standard library, not ours.
+set_source_files_properties(formats/vtk_xml_test.cpp PROPERTIES COMPILE_OPTIONS
+    -Wno-maybe-uninitialized)

@@ -32,6 +32,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/bench_timing.h"
 #include "converters/ensight_to_store.h"
 #include "filters/pathlines/csv_sink.h"
 #include "filters/pathlines/pathlines.h"
@@ -77,35 +78,7 @@ vtkStandardNewMacro(ParticlesBlock);
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point start) {
-    return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    const std::size_t n = v.size();
-    return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-double cpu_seconds() {
-    timespec t{};
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
-
-// Wall time, and CPU time of all the process's threads.
-struct Times {
-    double wall = 0.0;
-    double cpu = 0.0;
-};
-
-struct Stopwatch {
-    Clock::time_point wall = Clock::now();
-    double cpu = cpu_seconds();
-    [[nodiscard]] Times elapsed() const { return {seconds_since(wall), cpu_seconds() - cpu}; }
-};
+using namespace granary::bench;  // Clock, Times, Stopwatch, median, cpu_seconds
 
 struct Samples {
     std::vector<double> wall;

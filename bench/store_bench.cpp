@@ -38,6 +38,7 @@
 #include <thread>
 #include <vector>
 
+#include "bench/bench_timing.h"
 #include "converters/ensight_to_store.h"
 #include "formats/ensight/ensight_run.h"
 #include "formats/store/store_reader.h"
@@ -51,7 +52,7 @@ using namespace granary;
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using namespace granary::bench;  // Clock, Times, Stopwatch, median, cpu_seconds
 
 struct Settings {
     fs::path dir = fs::temp_directory_path() / "granary-store-bench";
@@ -64,37 +65,9 @@ struct Settings {
     std::set<std::string> sections;
 };
 
-double seconds_since(Clock::time_point start) {
-    return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    const std::size_t n = v.size();
-    return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-double cpu_seconds() {
-    timespec t{};
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
-
-// Wall time, and CPU time of all the process's threads, of one measurement.
-struct Times {
-    double wall = 0.0;
-    double cpu = 0.0;
-};
-
 Times operator/(Times t, double d) {
     return {t.wall / d, t.cpu / d};
 }
-
-struct Stopwatch {
-    Clock::time_point wall = Clock::now();
-    double cpu = cpu_seconds();
-    [[nodiscard]] Times elapsed() const { return {seconds_since(wall), cpu_seconds() - cpu}; }
-};
 
 // Each function returns the times it measured (set-up it does outside its timed part is not
 // counted). Runs them `reps` rounds, each round starting at a different one so that no

@@ -82,3 +82,7 @@ include(converters/tracking_tests.cmake OPTIONAL)
 include(formats/vtk_xml_tests.cmake OPTIONAL)
 include(store/store_tests.cmake)
 include(store/crash_tests.cmake OPTIONAL)
+
+# Issue 5: images, colour maps, comparison (tests/image) and the backends (tests/backends).
+include(image/image_tests.cmake)
+include(backends/backend_tests.cmake)

@@ -1,1 +1,9 @@
-# Embree reference backend: issue 5. Nothing is built here yet.
+# Embree reference backend (issue 5): exact ray-traced spheres, meshes and tubes.
+find_package(embree 3.13 CONFIG QUIET)
+if(NOT embree_FOUND)
+    message(STATUS "Embree not found: the embree backend is compiled out")
+    return()
+endif()
+add_library(granary_embree embree_renderer.cpp)
+target_link_libraries(granary_embree PUBLIC granary_render PRIVATE embree TBB::tbb)
+granary_target_warnings(granary_embree)

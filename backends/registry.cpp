@@ -1,0 +1,1 @@
+// Written with issue 5.

@@ -10,7 +10,8 @@
 //   size          the store's bytes against the EnSight files it was converted from.
 // Store options are the defaults (StoreOptions, ConvertOptions). Not run by CI.
 //
-//   store_bench [--dir D] [--particles N] [--steps S] [--reps R] [--keep] [section ...]
+//   store_bench [--dir D] [--particles N] [--steps S] [--reps R] [--brick-rows B] [--keep]
+//               [section ...]
 #include <benchmark/benchmark.h>
 #include <malloc.h>
 #include <spawn.h>
@@ -228,10 +229,15 @@ fs::path generate_run(const fs::path& dir, const char* case_name, std::int64_t p
     return write_case(dir, *generate::make_case(case_name, {particles, 1}), steps);
 }
 
+std::uint32_t g_brick_rows = 0;  // --brick-rows, for every conversion of the run
+
 convert::ConvertSummary convert_run(const fs::path& case_file, const fs::path& store) {
     fs::remove_all(store);
     convert::ConvertOptions o;
     o.progress = false;
+    if (g_brick_rows > 0) {
+        o.store.brick_rows = g_brick_rows;
+    }
     return convert::convert_ensight(case_file, store, o);
 }
 
@@ -436,6 +442,9 @@ void section_convert(const Settings& s) {
                                     const Stopwatch watch;
                                     convert::ConvertOptions o;
                                     o.progress = false;
+                                    if (g_brick_rows > 0) {
+                                        o.store.brick_rows = g_brick_rows;
+                                    }
                                     summary = convert::convert_ensight(run.case_file, run.store, o);
                                     return watch.elapsed();
                                 }},
@@ -871,6 +880,8 @@ int run_benchmarks(int argc, char** argv) {
             s.steps = std::stoi(value());
         } else if (a == "--reps") {
             s.reps = std::stoi(value());
+        } else if (a == "--brick-rows") {
+            g_brick_rows = static_cast<std::uint32_t>(std::stoul(value()));
         } else if (a == "--keep") {
             s.keep = true;
         } else if (a == "convert" || a == "rss" || a == "read" || a == "trajectories" ||
@@ -879,7 +890,7 @@ int run_benchmarks(int argc, char** argv) {
         } else {
             std::fprintf(stderr,
                          "usage: store_bench [--dir D] [--particles N] [--steps S] [--reps R] "
-                         "[--keep] [convert] [rss] [read] [trajectories] [size]\n");
+                         "[--brick-rows B] [--keep] [convert] [rss] [read] [trajectories] [size]\n");
             return 2;
         }
     }

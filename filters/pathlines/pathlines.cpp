@@ -62,6 +62,13 @@ PathlineSummary extract_pathlines(const store::Store& store, const PathlineReque
     summary.particles = ids.size();
     sink.begin(names, components);
     ProgressBar bar("pathlines", ids.size(), progress);
+    // Every step of the range and its time, for lines passed on as views of the trajectories.
+    std::vector<std::size_t> all_steps;
+    std::vector<double> all_times;
+    for (std::size_t s = request.first_step; s <= last; ++s) {
+        all_steps.push_back(s);
+        all_times.push_back(steps[s].time);
+    }
     std::vector<std::size_t> line_steps;
     std::vector<double> line_times;
     std::vector<float> line_xyz;
@@ -84,7 +91,11 @@ PathlineSummary extract_pathlines(const store::Store& store, const PathlineReque
                 for (auto& v : line_values) {
                     v.clear();
                 }
+                const std::size_t run_start = k;
                 for (; k < wanted.size() && t.present[t.at(p, wanted[k])] != 0; ++k) {
+                    if (request.every == 1) {
+                        continue;  // the run is adjacent in `t`: passed on below without a copy
+                    }
                     const std::size_t at = t.at(p, wanted[k]);
                     const std::size_t step = request.first_step + wanted[k];
                     line_steps.push_back(step);
@@ -97,6 +108,26 @@ PathlineSummary extract_pathlines(const store::Store& store, const PathlineReque
                                               t.attributes[a].begin() + nc * at,
                                               t.attributes[a].begin() + nc * (at + 1));
                     }
+                }
+                if (k == run_start) {
+                    continue;
+                }
+                if (request.every == 1) {
+                    const std::size_t n = k - run_start;
+                    const std::size_t at = t.at(p, wanted[run_start]);
+                    Pathline line;
+                    line.id = t.ids[p];
+                    line.steps = std::span(all_steps).subspan(wanted[run_start], n);
+                    line.times = std::span(all_times).subspan(wanted[run_start], n);
+                    line.xyz = std::span(t.position).subspan(3 * at, 3 * n);
+                    for (std::size_t a = 0; a < names.size(); ++a) {
+                        const auto nc = static_cast<std::size_t>(components[a]);
+                        line.values.push_back(std::span(t.attributes[a]).subspan(nc * at, nc * n));
+                    }
+                    sink.line(line);
+                    ++summary.lines;
+                    summary.samples += n;
+                    continue;
                 }
                 if (line_steps.empty()) {
                     continue;

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cstring>
+#include <limits>
 
 #include "core/error.h"
 
@@ -16,8 +17,8 @@ namespace {
 
 constexpr std::array<std::string_view, 7> kTypeNames = {"float32", "float64", "int32", "uint32",
                                                         "int64",   "uint64",  "uint8"};
-constexpr std::array<std::string_view, 5> kCodecNames = {"raw", "shuffle-zstd",
-                                                         "delta-shuffle-zstd", "constant", "lz4"};
+constexpr std::array<std::string_view, 6> kCodecNames = {
+    "raw", "shuffle-zstd", "delta-shuffle-zstd", "constant", "lz4", "runs"};
 
 // Byte k of value i goes to k * n + i. Fixed element sizes let the compiler unroll the inner
 // loop; the shuffle runs over every byte a step loads.
@@ -174,6 +175,93 @@ void lz4_decompress(std::span<const std::byte> in, std::span<std::byte> out) {
     }
 }
 
+// The runs of equal `tuple`-byte tuples of `raw`, or nullopt as soon as their encoding
+// (4-byte count + tuple each) would exceed `limit` bytes.
+std::optional<std::vector<std::byte>> encode_runs(std::span<const std::byte> raw, std::size_t tuple,
+                                                  std::size_t limit) {
+    std::vector<std::byte> out;
+    const std::size_t n = raw.size() / tuple;
+    std::size_t i = 0;
+    while (i < n) {
+        const std::byte* first = raw.data() + i * tuple;
+        std::size_t j = i + 1;
+        while (j < n && std::memcmp(raw.data() + j * tuple, first, tuple) == 0 &&
+               j - i < std::numeric_limits<std::uint32_t>::max()) {
+            ++j;
+        }
+        if (out.size() + 4 + tuple > limit) {
+            return std::nullopt;
+        }
+        const auto count = static_cast<std::uint32_t>(j - i);
+        const auto* c = reinterpret_cast<const std::byte*>(&count);
+        out.insert(out.end(), c, c + 4);
+        out.insert(out.end(), first, first + tuple);
+        i = j;
+    }
+    return out;
+}
+
+// Fills `count` tuples of T (a tuple as one word) or of `tuple` bytes.
+template <typename T>
+std::byte* fill_words(std::byte* at, const std::byte* value, std::size_t count) {
+    T v;
+    std::memcpy(&v, value, sizeof(T));
+    auto* words = reinterpret_cast<T*>(at);
+    std::fill(words, words + count, v);
+    return at + count * sizeof(T);
+}
+
+template <std::size_t Tuple>
+std::byte* fill_tuples(std::byte* at, const std::byte* value, std::size_t count) {
+    for (std::size_t k = 0; k < count; ++k, at += Tuple) {
+        std::memcpy(at, value, Tuple);
+    }
+    return at;
+}
+
+// Decodes the runs of a block of `total` tuples into `out`, which may hold only its first
+// tuples: filling stops there.
+void decode_runs(std::span<const std::byte> stored, std::span<std::byte> out, std::size_t tuple,
+                 std::size_t total) {
+    const std::size_t record = 4 + tuple;
+    if (stored.size() % record != 0) {
+        throw ValueError(fmt::format("a runs block of {} bytes is not made of {}-byte runs",
+                                     stored.size(), record));
+    }
+    std::byte* at = out.data();
+    std::size_t left = total;
+    std::size_t room = out.size() / tuple;
+    for (std::size_t r = 0; r < stored.size() && room > 0; r += record) {
+        std::uint32_t stored_count = 0;
+        std::memcpy(&stored_count, stored.data() + r, 4);
+        if (stored_count == 0 || stored_count > left) {
+            throw ValueError(fmt::format("a run of {} tuples where {} remain", stored_count, left));
+        }
+        left -= stored_count;
+        const std::size_t count = std::min<std::size_t>(stored_count, room);
+        room -= count;
+        const std::byte* value = stored.data() + r + 4;
+        switch (tuple) {
+            case 4:
+                at = fill_words<std::uint32_t>(at, value, count);
+                break;
+            case 8:
+                at = fill_words<std::uint64_t>(at, value, count);
+                break;
+            case 12:
+                at = fill_tuples<12>(at, value, count);
+                break;
+            default:
+                for (std::size_t k = 0; k < count; ++k, at += tuple) {
+                    std::memcpy(at, value, tuple);
+                }
+        }
+    }
+    if (room != 0 || (out.size() / tuple == total && left != 0)) {
+        throw ValueError(fmt::format("the runs stop {} tuples short", room + left));
+    }
+}
+
 void check_element(std::size_t size, std::size_t element) {
     if (element < 1 || element > 8 || size % element != 0) {
         throw ValueError(
@@ -226,13 +314,21 @@ std::optional<Codec> codec_from_name(std::string_view name) {
 }
 
 EncodedBlock encode_block(std::span<const std::byte> raw, std::size_t element_size, Codec preferred,
-                          int level) {
+                          int level, std::size_t components) {
     check_element(raw.size(), element_size);
     EncodedBlock b;
     if (!raw.empty() && raw.size() > element_size && all_equal(raw, element_size)) {
         b.codec = Codec::constant;
         b.bytes.assign(raw.begin(), raw.begin() + static_cast<std::ptrdiff_t>(element_size));
         return b;
+    }
+    const std::size_t tuple = element_size * std::max<std::size_t>(components, 1);
+    if (preferred == Codec::lz4 && raw.size() % tuple == 0) {
+        if (auto runs = encode_runs(raw, tuple, raw.size() / 8)) {
+            b.codec = Codec::runs;
+            b.bytes = std::move(*runs);
+            return b;
+        }
     }
     if (preferred == Codec::shuffle_zstd || preferred == Codec::delta_shuffle_zstd ||
         preferred == Codec::lz4) {
@@ -263,7 +359,7 @@ EncodedBlock encode_block(std::span<const std::byte> raw, std::size_t element_si
 }
 
 void decode_block(Codec codec, std::span<const std::byte> stored, std::span<std::byte> out,
-                  std::size_t element_size) {
+                  std::size_t element_size, std::size_t components) {
     check_element(out.size(), element_size);
     switch (codec) {
         case Codec::raw:
@@ -292,6 +388,17 @@ void decode_block(Codec codec, std::span<const std::byte> stored, std::span<std:
         case Codec::lz4:
             lz4_decompress(stored, out);
             return;
+        case Codec::runs: {
+            const std::size_t tuple = element_size * std::max<std::size_t>(components, 1);
+            if (out.size() % tuple != 0) {
+                throw ValueError(
+                    fmt::format("a runs block of {} bytes is not made of {}-byte "
+                                "tuples",
+                                out.size(), tuple));
+            }
+            decode_runs(stored, out, tuple, out.size() / tuple);
+            return;
+        }
         case Codec::shuffle_zstd:
         case Codec::delta_shuffle_zstd: {
             std::vector<std::byte> shuffled(out.size());
@@ -300,6 +407,59 @@ void decode_block(Codec codec, std::span<const std::byte> stored, std::span<std:
             if (codec == Codec::delta_shuffle_zstd) {
                 undelta(out, element_size);
             }
+            return;
+        }
+    }
+    throw ValueError(fmt::format("unknown codec {}", static_cast<int>(codec)));
+}
+
+void decode_block_prefix(Codec codec, std::span<const std::byte> stored, std::span<std::byte> out,
+                         std::size_t raw_size, std::size_t element_size, std::size_t components) {
+    const std::size_t tuple = element_size * std::max<std::size_t>(components, 1);
+    if (out.size() > raw_size || out.size() % tuple != 0 || raw_size % tuple != 0) {
+        throw ValueError(fmt::format("{} bytes asked of a block of {} bytes of {}-byte tuples",
+                                     out.size(), raw_size, tuple));
+    }
+    if (out.size() == raw_size) {
+        decode_block(codec, stored, out, element_size, components);
+        return;
+    }
+    switch (codec) {
+        case Codec::raw:
+            if (stored.size() != raw_size) {
+                throw ValueError(
+                    fmt::format("a raw block of {} bytes, expected {}", stored.size(), raw_size));
+            }
+            std::memcpy(out.data(), stored.data(), out.size());
+            return;
+        case Codec::runs:
+            decode_runs(stored, out, tuple, raw_size / tuple);
+            return;
+        case Codec::lz4: {
+            if (stored.size() > static_cast<std::size_t>(LZ4_MAX_INPUT_SIZE) ||
+                raw_size > static_cast<std::size_t>(LZ4_MAX_INPUT_SIZE)) {
+                throw ValueError("the block is too large for LZ4");
+            }
+            const int want = static_cast<int>(out.size());
+            const int n = LZ4_decompress_safe_partial(reinterpret_cast<const char*>(stored.data()),
+                                                      reinterpret_cast<char*>(out.data()),
+                                                      static_cast<int>(stored.size()), want, want);
+            if (n != want) {
+                throw ValueError(
+                    fmt::format("the block does not decompress to the {} bytes "
+                                "asked of it",
+                                out.size()));
+            }
+            return;
+        }
+        case Codec::constant:
+            decode_block(codec, stored, out, element_size, components);  // a fill of `out`
+            return;
+        case Codec::shuffle_zstd:
+        case Codec::delta_shuffle_zstd: {
+            std::vector<std::byte> whole(raw_size);
+            decode_block(codec, stored, whole, element_size, components);
+            std::memcpy(out.data(), whole.data(), out.size());
             return;
         }
     }

@@ -36,6 +36,11 @@ enum class Codec : std::uint8_t {
     /// straight into the output (the default for particle columns, which every step load
     /// decodes).
     lz4 = 4,
+    /// Runs of equal tuples (a row's `components` values): a 32-bit count then the tuple, per
+    /// run. For columns that take few distinct values in long runs (material, a spin that is
+    /// zero for most particles), which LZ4 squeezes as well but decodes slowly: its matches are
+    /// as short as the tuple. Decoding is a fill per run.
+    runs = 5,
 };
 
 [[nodiscard]] std::size_t value_size(ValueType type);
@@ -49,17 +54,26 @@ struct EncodedBlock {
     std::vector<std::byte> bytes;
 };
 
-/// Encodes `raw` (whole values of `element_size` bytes, 1 to 8) with `preferred`, or with
-/// `constant` when every value is the same, or `raw` when the codec saves less than 10 % (zstd)
-/// or 25 % (LZ4, whose point is load speed). `level` is zstd's.
+/// Encodes `raw` (whole tuples of `components` values of `element_size` bytes, 1 to 8) with
+/// `preferred`, or with `constant` when every value is the same, `runs` when LZ4 is asked for
+/// and runs of equal tuples make the block at most an eighth of its size, or `raw` when the
+/// codec saves less than 10 % (zstd) or 25 % (LZ4, whose point is load speed). `level` is
+/// zstd's.
 [[nodiscard]] EncodedBlock encode_block(std::span<const std::byte> raw, std::size_t element_size,
-                                        Codec preferred, int level = 1);
+                                        Codec preferred, int level = 1, std::size_t components = 1);
 
 /// Decodes `stored` into `out`, whose size is the block's raw size. Throws ValueError when the
 /// bytes do not decode to exactly that size (a corrupt block whose checksum still matched, or a
 /// reader bug: never silently short).
 void decode_block(Codec codec, std::span<const std::byte> stored, std::span<std::byte> out,
-                  std::size_t element_size);
+                  std::size_t element_size, std::size_t components = 1);
+
+/// Decodes only the first `out.size()` bytes of a block of `raw_size` bytes (whole tuples):
+/// LZ4 stops early and runs stop filling, so a reader wanting rows near a block's start does
+/// not decode the rest. Throws ValueError as decode_block does.
+void decode_block_prefix(Codec codec, std::span<const std::byte> stored, std::span<std::byte> out,
+                         std::size_t raw_size, std::size_t element_size,
+                         std::size_t components = 1);
 
 /// XXH3 64-bit hash (seed 0) of `bytes`: the checksum of every block, directory and header.
 [[nodiscard]] std::uint64_t checksum(std::span<const std::byte> bytes);

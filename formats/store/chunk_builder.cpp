@@ -73,7 +73,7 @@ struct Job {
 void encode_and_write(std::vector<Job>& jobs, ChunkWriter& writer, int level) {
     tbb::parallel_for(std::size_t{0}, jobs.size(), [&](std::size_t i) {
         auto& j = jobs[i];
-        j.encoded = encode_block(j.raw, value_size(j.type), j.codec, level);
+        j.encoded = encode_block(j.raw, value_size(j.type), j.codec, level, j.components);
     });
     for (auto& j : jobs) {
         writer.add(std::move(j.key), j.type, j.components, j.raw.size(), j.encoded);
@@ -173,8 +173,10 @@ BuiltChunk write_chunk(const std::filesystem::path& file, const ChunkLayout& lay
                                               : a < b;
     });
     std::vector<std::uint32_t> sorted_rows(R);
+    std::vector<std::uint64_t> row_ids(R);
     for (std::size_t r = 0; r < R; ++r) {
         sorted_rows[order[r]] = static_cast<std::uint32_t>(r);
+        row_ids[r] = sorted_ids[order[r]];
     }
     code = {};
     order = {};
@@ -182,6 +184,14 @@ BuiltChunk write_chunk(const std::filesystem::path& file, const ChunkLayout& lay
     ChunkWriter writer(file);
     std::vector<Job> jobs;
     const auto level = layout.zstd_level;
+    // The ID index is read with the first step a reader loads from a chunk and by every
+    // trajectory lookup. Raw, a lookup is a binary search in the mapped file and the row IDs a
+    // copy (LZ4 halves 8-byte IDs but decodes them at about 1 GB/s; zstd slower still); a store
+    // asked to be compact (zstd columns) compresses them instead, 12 bytes a row a chunk.
+    const bool compact = layout.attributes.at(0).codec == Codec::shuffle_zstd;
+    const Codec row_id_codec = compact ? Codec::delta_shuffle_zstd : Codec::raw;
+    const Codec sorted_id_codec = compact ? Codec::delta_shuffle_zstd : Codec::raw;
+    const Codec sorted_row_codec = compact ? Codec::shuffle_zstd : Codec::raw;
     // The ID index, cut into blocks so that a lookup decodes only the blocks it needs.
     std::vector<std::uint64_t> fences;
     for (std::size_t first = 0, b = 0; first < R; first += B, ++b) {
@@ -191,13 +201,21 @@ BuiltChunk write_chunk(const std::filesystem::path& file, const ChunkLayout& lay
                         ValueType::uint64,
                         1,
                         bytes_of(sorted_ids, first, B),
-                        Codec::delta_shuffle_zstd,
+                        sorted_id_codec,
                         {}});
         jobs.push_back({{BlockKind::sorted_rows, 0, idx, ""},
                         ValueType::uint32,
                         1,
                         bytes_of(sorted_rows, first, B),
-                        Codec::shuffle_zstd,
+                        sorted_row_codec,
+                        {}});
+        // The IDs in row order: a step load takes them as they are instead of inverting the
+        // sorted index.
+        jobs.push_back({{BlockKind::row_ids, 0, idx, ""},
+                        ValueType::uint64,
+                        1,
+                        bytes_of(row_ids, first, B),
+                        row_id_codec,
                         {}});
     }
     jobs.push_back(

@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <fmt/format.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -116,7 +117,7 @@ std::array<std::byte, kChunkHeaderSize> encode_header(const ChunkHeader& h) {
 }
 
 bool known_kind(std::uint16_t k) {
-    return k >= 1 && k <= 11;
+    return k >= 1 && k <= 12;
 }
 
 }  // namespace
@@ -145,6 +146,8 @@ std::string_view block_kind_name(BlockKind kind) {
             return "part elements";
         case BlockKind::id_fences:
             return "id fences";
+        case BlockKind::row_ids:
+            return "row ids";
     }
     return "unknown";
 }
@@ -198,7 +201,7 @@ std::vector<BlockEntry> parse_directory(std::span<const std::byte> bytes, std::u
         e.raw_size = get<std::uint64_t>(bytes, at + 32);
         e.hash = get<std::uint64_t>(bytes, at + 40);
         at += kEntryFixedSize;
-        if (!known_kind(kind) || codec > 4 || type > 6 || e.components == 0 ||
+        if (!known_kind(kind) || codec > 5 || type > 6 || e.components == 0 ||
             name_length > kMaxNameLength || at + name_length > bytes.size()) {
             throw ValueError(fmt::format("directory entry {} is malformed", i));
         }
@@ -312,62 +315,65 @@ ChunkSeal ChunkWriter::finish() {
 
 ChunkReader::ChunkReader(std::filesystem::path path, const ChunkSeal& seal)
     : path_(std::move(path)) {
-    fd_ = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd_ < 0) {
+    const int fd = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) {
         throw IoError(fmt::format("cannot open chunk '{}': {}", path_.string(), os_error()));
     }
+    struct Closer {
+        int fd;
+        ~Closer() { ::close(fd); }
+    } closer{fd};
     struct stat st {};
-    if (::fstat(fd_, &st) != 0) {
-        const auto error = os_error();
-        ::close(fd_);
-        throw IoError(fmt::format("cannot stat chunk '{}': {}", path_.string(), error));
+    if (::fstat(fd, &st) != 0) {
+        throw IoError(fmt::format("cannot stat chunk '{}': {}", path_.string(), os_error()));
     }
     size_ = static_cast<std::uint64_t>(st.st_size);
     if (size_ != seal.bytes) {
-        ::close(fd_);
         throw FormatError(
             path_.string(), std::nullopt, std::nullopt,
             fmt::format("the chunk has {} bytes, the manifest lists {} bytes", size_, seal.bytes));
     }
+    std::array<std::byte, kChunkHeaderSize> header{};
+    read_all(fd, header.data(), header.size(), 0, path_);
+    ChunkHeader h;
     try {
-        std::array<std::byte, kChunkHeaderSize> header{};
-        read_all(fd_, header.data(), header.size(), 0, path_);
-        ChunkHeader h;
-        try {
-            h = parse_header(header);
-        } catch (const ValueError& e) {
-            throw FormatError(path_.string(), std::nullopt, 0, e.what());
-        }
-        if (h.directory_offset < kChunkHeaderSize || h.directory_offset > size_ ||
-            h.directory_size != size_ - h.directory_offset) {
-            throw FormatError(path_.string(), std::nullopt, 16,
-                              fmt::format("the directory ({} bytes at {}) does not end the {}-byte "
-                                          "file",
-                                          h.directory_size, h.directory_offset, size_));
-        }
-        if (h.directory_hash != seal.directory_hash) {
-            throw FormatError(path_.string(), std::nullopt, 32,
-                              "the directory checksum is not the one the manifest lists");
-        }
-        std::vector<std::byte> directory(h.directory_size);
-        read_all(fd_, directory.data(), directory.size(), h.directory_offset, path_);
-        if (checksum(directory) != h.directory_hash) {
-            throw FormatError(path_.string(), std::nullopt, h.directory_offset,
-                              "the directory fails its checksum");
-        }
-        try {
-            entries_ = parse_directory(directory, h.directory_offset);
-        } catch (const ValueError& e) {
-            throw FormatError(path_.string(), std::nullopt, h.directory_offset, e.what());
-        }
-    } catch (...) {
-        ::close(fd_);
-        throw;
+        h = parse_header(header);
+    } catch (const ValueError& e) {
+        throw FormatError(path_.string(), std::nullopt, 0, e.what());
     }
+    if (h.directory_offset < kChunkHeaderSize || h.directory_offset > size_ ||
+        h.directory_size != size_ - h.directory_offset) {
+        throw FormatError(path_.string(), std::nullopt, 16,
+                          fmt::format("the directory ({} bytes at {}) does not end the {}-byte "
+                                      "file",
+                                      h.directory_size, h.directory_offset, size_));
+    }
+    if (h.directory_hash != seal.directory_hash) {
+        throw FormatError(path_.string(), std::nullopt, 32,
+                          "the directory checksum is not the one the manifest lists");
+    }
+    std::vector<std::byte> directory(h.directory_size);
+    read_all(fd, directory.data(), directory.size(), h.directory_offset, path_);
+    if (checksum(directory) != h.directory_hash) {
+        throw FormatError(path_.string(), std::nullopt, h.directory_offset,
+                          "the directory fails its checksum");
+    }
+    try {
+        entries_ = parse_directory(directory, h.directory_offset);
+    } catch (const ValueError& e) {
+        throw FormatError(path_.string(), std::nullopt, h.directory_offset, e.what());
+    }
+    void* map = ::mmap(nullptr, size_, PROT_READ, MAP_SHARED, fd, 0);
+    if (map == MAP_FAILED) {
+        throw IoError(fmt::format("cannot map chunk '{}': {}", path_.string(), os_error()));
+    }
+    map_ = static_cast<const std::byte*>(map);
 }
 
 ChunkReader::~ChunkReader() {
-    ::close(fd_);
+    if (map_ != nullptr) {
+        ::munmap(const_cast<std::byte*>(map_), size_);
+    }
 }
 
 const BlockEntry* ChunkReader::find(const BlockKey& key) const {
@@ -377,35 +383,49 @@ const BlockEntry* ChunkReader::find(const BlockKey& key) const {
     return it != entries_.end() && it->key == key ? &*it : nullptr;
 }
 
+namespace {
+
+std::string describe(const BlockEntry& entry) {
+    return fmt::format("{} block '{}' (step {} of the chunk, index {})",
+                       block_kind_name(entry.key.kind), entry.key.name, entry.key.step,
+                       entry.key.index);
+}
+
+}  // namespace
+
+std::span<const std::byte> ChunkReader::stored_bytes(const BlockEntry& entry) const {
+    // parse_directory checked that every block lies before the directory.
+    const std::span<const std::byte> stored(map_ + entry.offset, entry.stored_size);
+    if (checksum(stored) != entry.hash) {
+        throw FormatError(
+            path_.string(), std::nullopt, entry.offset,
+            fmt::format("{} fails its checksum: the file is damaged", describe(entry)));
+    }
+    return stored;
+}
+
 void ChunkReader::read(const BlockEntry& entry, std::span<std::byte> out) const {
     if (out.size() != entry.raw_size) {
         throw ValueError(fmt::format("block '{}' holds {} bytes, {} asked for", entry.key.name,
                                      entry.raw_size, out.size()));
     }
-    auto describe = [&] {
-        return fmt::format("{} block '{}' (step {} of the chunk, index {})",
-                           block_kind_name(entry.key.kind), entry.key.name, entry.key.step,
-                           entry.key.index);
-    };
-    // A raw block is read straight into `out`; others through a buffer of their stored size.
-    std::vector<std::byte> buffer;
-    std::span<std::byte> stored = out;
-    if (entry.codec != Codec::raw) {
-        buffer.resize(entry.stored_size);
-        stored = buffer;
-    }
-    read_all(fd_, stored.data(), stored.size(), entry.offset, path_);
-    if (checksum(stored) != entry.hash) {
+    const auto stored = stored_bytes(entry);
+    try {
+        decode_block(entry.codec, stored, out, value_size(entry.type), entry.components);
+    } catch (const ValueError& e) {
         throw FormatError(path_.string(), std::nullopt, entry.offset,
-                          fmt::format("{} fails its checksum: the file is damaged", describe()));
+                          fmt::format("{}: {}", describe(entry), e.what()));
     }
-    if (entry.codec != Codec::raw) {
-        try {
-            decode_block(entry.codec, stored, out, value_size(entry.type));
-        } catch (const ValueError& e) {
-            throw FormatError(path_.string(), std::nullopt, entry.offset,
-                              fmt::format("{}: {}", describe(), e.what()));
-        }
+}
+
+void ChunkReader::read_prefix(const BlockEntry& entry, std::span<std::byte> out) const {
+    const auto stored = stored_bytes(entry);
+    try {
+        decode_block_prefix(entry.codec, stored, out, entry.raw_size, value_size(entry.type),
+                            entry.components);
+    } catch (const ValueError& e) {
+        throw FormatError(path_.string(), std::nullopt, entry.offset,
+                          fmt::format("{}: {}", describe(entry), e.what()));
     }
 }
 

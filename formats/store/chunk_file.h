@@ -17,7 +17,7 @@
 namespace granary::store {
 
 inline constexpr char kChunkMagic[8] = {'G', 'R', 'A', 'N', 'C', 'H', 'N', 'K'};
-inline constexpr std::uint32_t kChunkFormatVersion = 1;
+inline constexpr std::uint32_t kChunkFormatVersion = 2;
 inline constexpr std::size_t kChunkHeaderSize = 64;
 
 /// What a block holds.
@@ -33,6 +33,7 @@ enum class BlockKind : std::uint16_t {
     part_element_values = 9,  ///< per step and part: an element variable (name: the variable)
     part_elements = 10,       ///< topology: a part's element block (name: "<block>/<type>/<array>")
     id_fences = 11,           ///< chunk-wide: the first ID of each sorted_ids block (uint64)
+    row_ids = 12,             ///< chunk-wide, per brick: the ID of each row (uint64)
 };
 
 [[nodiscard]] std::string_view block_kind_name(BlockKind kind);
@@ -87,7 +88,8 @@ class ChunkWriter {
     void add_values(const BlockKey& key, ValueType type, std::uint8_t components,
                     std::span<const T> values, Codec preferred) {
         const auto bytes = std::as_bytes(values);
-        add(key, type, components, bytes.size(), encode_block(bytes, value_size(type), preferred));
+        add(key, type, components, bytes.size(),
+            encode_block(bytes, value_size(type), preferred, 1, components));
     }
     ChunkSeal finish();
 
@@ -101,7 +103,9 @@ class ChunkWriter {
     bool finished_ = false;
 };
 
-/// Reads blocks of one chunk file.
+/// Reads blocks of one chunk file, mapped into memory once it has passed its checks: a block is
+/// checked and decoded straight from the mapping, with no read call or copy per block. Chunk
+/// files are never rewritten in place (appends add new files), so the mapping stays valid.
 class ChunkReader {
   public:
     /// Opens `path` and checks its header and directory against `seal` (from the manifest):
@@ -118,6 +122,8 @@ class ChunkReader {
     /// Reads, checks and decodes `entry` into `out` (entry.raw_size bytes). Throws FormatError
     /// naming the file, the byte offset and the block when the checksum does not match.
     void read(const BlockEntry& entry, std::span<std::byte> out) const;
+    /// The first `out.size()` bytes of the block (whole tuples), decoding no further than needed.
+    void read_prefix(const BlockEntry& entry, std::span<std::byte> out) const;
     template <typename T>
     std::vector<T> read_values(const BlockEntry& entry) const {
         std::vector<T> v(entry.raw_size / sizeof(T));
@@ -125,10 +131,13 @@ class ChunkReader {
         return v;
     }
 
+    /// The block's stored bytes, checked against its checksum (FormatError otherwise).
+    [[nodiscard]] std::span<const std::byte> stored_bytes(const BlockEntry& entry) const;
+
   private:
     std::filesystem::path path_;
-    int fd_ = -1;
     std::uint64_t size_ = 0;
+    const std::byte* map_ = nullptr;
     std::vector<BlockEntry> entries_;  // sorted by key
 };
 

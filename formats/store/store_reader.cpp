@@ -1,9 +1,12 @@
 #include "formats/store/store_reader.h"
 
 #include <fmt/format.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <cstring>
+#include <limits>
 
 #include "core/error.h"
 #include "formats/store/chunk_builder.h"
@@ -37,6 +40,95 @@ std::vector<std::uint8_t> read_presence(const ChunkReader& c, std::uint32_t step
         }
     }
     return presence;
+}
+
+// Copies `steps` samples of `nc` floats, `stride` floats apart in `src`, to adjacent places in
+// `dst`. Fixed widths for positions/vectors and scalars: a call to memmove per value was a third
+// of all the time of a trajectory read.
+void gather_steps(const float* src, std::size_t stride, std::size_t steps, std::size_t nc,
+                  float* dst) {
+    switch (nc) {
+        case 1:
+            for (std::size_t s = 0; s < steps; ++s) {
+                dst[s] = src[s * stride];
+            }
+            return;
+        case 3:
+            for (std::size_t s = 0; s < steps; ++s) {
+                dst[3 * s] = src[s * stride];
+                dst[3 * s + 1] = src[s * stride + 1];
+                dst[3 * s + 2] = src[s * stride + 2];
+            }
+            return;
+        default:
+            for (std::size_t s = 0; s < steps; ++s) {
+                for (std::size_t k = 0; k < nc; ++k) {
+                    dst[nc * s + k] = src[s * stride + k];
+                }
+            }
+    }
+}
+
+// The values of a block: read in place from the mapped chunk when stored raw (a lookup then
+// touches only the pages it searches), else decoded.
+template <typename T>
+class ValuesOf {
+  public:
+    ValuesOf(const ChunkReader& c, const BlockEntry& e) {
+        if (e.codec == Codec::raw) {
+            bytes_ = c.stored_bytes(e);
+        } else {
+            decoded_ = c.read_values<T>(e);
+            bytes_ = std::as_bytes(std::span<const T>(decoded_));
+        }
+        size_ = bytes_.size() / sizeof(T);
+    }
+    [[nodiscard]] std::size_t size() const { return size_; }
+    T operator[](std::size_t i) const {
+        T v;
+        std::memcpy(&v, bytes_.data() + i * sizeof(T), sizeof(T));  // blocks are not aligned
+        return v;
+    }
+    /// The first index at or after `from` whose value is not less than `v`.
+    [[nodiscard]] std::size_t lower_bound(std::size_t from, T v) const {
+        std::size_t lo = from;
+        std::size_t hi = size_;
+        while (lo < hi) {
+            const std::size_t mid = lo + (hi - lo) / 2;
+            if ((*this)[mid] < v) {
+                lo = mid + 1;
+            } else {
+                hi = mid;
+            }
+        }
+        return lo;
+    }
+
+  private:
+    std::vector<T> decoded_;
+    std::span<const std::byte> bytes_;
+    std::size_t size_ = 0;
+};
+
+// Sorts (particle, row) pairs by row: by a pass over the rows when most rows are wanted (every
+// particle's pathline), by a sort when few are.
+void order_by_row(std::vector<std::pair<std::size_t, std::uint32_t>>& wanted, std::size_t rows) {
+    if (wanted.size() * 16 < rows) {
+        std::sort(wanted.begin(), wanted.end(),
+                  [](const auto& a, const auto& b) { return a.second < b.second; });
+        return;
+    }
+    constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
+    std::vector<std::size_t> particle_of_row(rows, kNone);
+    for (const auto& [particle, row] : wanted) {
+        particle_of_row[row] = particle;
+    }
+    wanted.clear();
+    for (std::size_t row = 0; row < rows; ++row) {
+        if (particle_of_row[row] != kNone) {
+            wanted.emplace_back(particle_of_row[row], static_cast<std::uint32_t>(row));
+        }
+    }
 }
 
 bool inside(const float* p, const Box& box) {
@@ -143,38 +235,28 @@ std::shared_ptr<const Store::ChunkIndex> Store::row_ids(std::size_t number) cons
     std::uint64_t listed = 0;
     std::size_t id_blocks = 0;
     for (const auto& e : c.entries()) {
-        if (e.key.kind == BlockKind::sorted_ids) {
+        if (e.key.kind == BlockKind::row_ids) {
             listed += e.values();
             ++id_blocks;
         }
     }
     if (listed != rows || id_blocks != blocks) {
         throw FormatError(c.path().string(), std::nullopt, std::nullopt,
-                          fmt::format("the chunk's ID index holds {} IDs in {} blocks, the "
+                          fmt::format("the chunk's row IDs hold {} IDs in {} blocks, the "
                                       "manifest lists {} rows",
                                       listed, id_blocks, rows));
     }
     auto index = std::make_shared<ChunkIndex>();
     index->row_ids.resize(rows);
     tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
-        const auto idx = static_cast<std::uint32_t>(b);
-        const auto ids =
-            c.read_values<std::uint64_t>(entry(c, {BlockKind::sorted_ids, 0, idx, ""}, 0));
-        const auto rws =
-            c.read_values<std::uint32_t>(entry(c, {BlockKind::sorted_rows, 0, idx, ""}, 0));
-        if (ids.size() != rws.size()) {
+        const auto& e = entry(c, {BlockKind::row_ids, 0, static_cast<std::uint32_t>(b), ""}, 0);
+        const std::size_t n = std::min<std::size_t>(rows, (b + 1) * B) - b * B;
+        if (e.values() != n) {
             throw FormatError(
-                c.path().string(), std::nullopt, std::nullopt,
-                fmt::format("ID index block {}: {} IDs but {} rows", b, ids.size(), rws.size()));
+                c.path().string(), std::nullopt, e.offset,
+                fmt::format("row ID block {} holds {} IDs, its brick {} rows", b, e.values(), n));
         }
-        for (std::size_t i = 0; i < ids.size(); ++i) {
-            if (rws[i] >= rows) {
-                throw FormatError(
-                    c.path().string(), std::nullopt, std::nullopt,
-                    fmt::format("ID index block {} names row {} of {}", b, rws[i], rows));
-            }
-            index->row_ids[rws[i]] = ids[i];
-        }
+        c.read(e, std::as_writable_bytes(std::span(index->row_ids).subspan(b * B, n)));
     });
     const std::lock_guard lock(mutex_);
     last_index_ = {number, index};
@@ -353,7 +435,9 @@ Trajectories Store::read_trajectories(std::span<const std::uint64_t> ids, std::s
     }
     Trajectories t;
     t.ids.assign(ids.begin(), ids.end());
-    std::sort(t.ids.begin(), t.ids.end());
+    if (!std::is_sorted(t.ids.begin(), t.ids.end())) {
+        std::sort(t.ids.begin(), t.ids.end());
+    }
     t.ids.erase(std::unique(t.ids.begin(), t.ids.end()), t.ids.end());
     t.first_step = first;
     t.steps = last - first + 1;
@@ -371,6 +455,7 @@ Trajectories Store::read_trajectories(std::span<const std::uint64_t> ids, std::s
         t.attributes[a].assign(P * t.steps * static_cast<std::size_t>(t.components[a]), 0.0f);
     }
     const std::size_t B = manifest_.brick_rows;
+    tbb::enumerable_thread_specific<std::vector<float>> scratch;  // decoded blocks, reused
     const auto first_chunk = manifest_.steps[first].chunk;
     const auto last_chunk = manifest_.steps[last].chunk;
     for (std::size_t cn = first_chunk; cn <= last_chunk; ++cn) {
@@ -381,7 +466,8 @@ Trajectories Store::read_trajectories(std::span<const std::uint64_t> ids, std::s
                 const auto& c = *c_reader;
                 const auto& ci = manifest_.chunks[cn];
                 const std::size_t R = ci.rows;
-                // Rows of the wanted particles, through the fences and the ID blocks they point at.
+                // Rows of the wanted particles, through the fences and the ID blocks they point
+                // at: both sorted, so each block is walked once beside the wanted IDs.
                 const auto fences =
                     c.read_values<std::uint64_t>(entry(c, {BlockKind::id_fences, 0, 0, ""}, 0));
                 std::vector<std::pair<std::size_t, std::uint32_t>> wanted;  // (particle, row)
@@ -393,30 +479,36 @@ Trajectories Store::read_trajectories(std::span<const std::uint64_t> ids, std::s
                         continue;
                     }
                     const auto block = static_cast<std::uint32_t>(it - fences.begin() - 1);
-                    const auto bids = c.read_values<std::uint64_t>(
-                        entry(c, {BlockKind::sorted_ids, 0, block, ""}, 0));
-                    const auto brows = c.read_values<std::uint32_t>(
-                        entry(c, {BlockKind::sorted_rows, 0, block, ""}, 0));
+                    const auto bids = ValuesOf<std::uint64_t>(
+                        c, entry(c, {BlockKind::sorted_ids, 0, block, ""}, 0));
+                    const auto brows = ValuesOf<std::uint32_t>(
+                        c, entry(c, {BlockKind::sorted_rows, 0, block, ""}, 0));
+                    if (bids.size() != brows.size()) {
+                        throw FormatError(c.path().string(), std::nullopt, std::nullopt,
+                                          fmt::format("ID index block {}: {} IDs but {} rows",
+                                                      block, bids.size(), brows.size()));
+                    }
                     const std::uint64_t limit =
                         it == fences.end() ? ~std::uint64_t{0} : *it;  // next block's first ID
+                    std::size_t i = 0;
                     for (; p < P && t.ids[p] < limit; ++p) {
-                        const auto at = std::lower_bound(bids.begin(), bids.end(), t.ids[p]);
-                        if (at != bids.end() && *at == t.ids[p]) {
-                            const auto row = brows.at(static_cast<std::size_t>(at - bids.begin()));
-                            if (row >= R) {
-                                throw FormatError(
-                                    c.path().string(), std::nullopt, std::nullopt,
-                                    fmt::format("ID {} maps to row {} of {}", t.ids[p], row, R));
-                            }
-                            wanted.emplace_back(p, row);
+                        i = bids.lower_bound(i, t.ids[p]);
+                        if (i == bids.size() || bids[i] != t.ids[p]) {
+                            continue;
                         }
+                        const auto row = brows[i];
+                        if (row >= R) {
+                            throw FormatError(
+                                c.path().string(), std::nullopt, std::nullopt,
+                                fmt::format("ID {} maps to row {} of {}", t.ids[p], row, R));
+                        }
+                        wanted.emplace_back(p, row);
                     }
                 }
                 if (wanted.empty()) {
                     return;
                 }
-                std::sort(wanted.begin(), wanted.end(),
-                          [](const auto& a, const auto& b) { return a.second < b.second; });
+                order_by_row(wanted, R);
                 // The bricks that hold them, each with its run of `wanted`.
                 std::vector<std::pair<std::size_t, std::size_t>>
                     bricks;  // (brick, first in wanted)
@@ -428,41 +520,80 @@ Trajectories Store::read_trajectories(std::span<const std::uint64_t> ids, std::s
                 }
                 const std::size_t s0 = std::max<std::size_t>(first, ci.first_step);
                 const std::size_t s1 = std::min<std::size_t>(last, ci.first_step + ci.steps - 1);
+                const std::size_t n_steps = s1 - s0 + 1;
+                std::vector<std::vector<std::uint8_t>> presence(n_steps);
                 for (std::size_t step = s0; step <= s1; ++step) {
-                    const auto si = static_cast<std::uint32_t>(step - ci.first_step);
-                    const std::size_t ts = step - first;
-                    const auto presence = read_presence(c, si, R);
-                    tbb::parallel_for(std::size_t{0}, bricks.size(), [&](std::size_t k) {
-                        const auto [b, begin] = bricks[k];
-                        const std::size_t end =
-                            k + 1 < bricks.size() ? bricks[k + 1].second : wanted.size();
-                        for (std::size_t a = 0; a < columns.size(); ++a) {
-                            const auto nc = static_cast<std::size_t>(columns[a]->components);
+                    presence[step - s0] =
+                        read_presence(c, static_cast<std::uint32_t>(step - ci.first_step), R);
+                }
+                for (std::size_t w = 0; w < wanted.size(); ++w) {
+                    for (std::size_t step = s0; step <= s1; ++step) {
+                        const auto& here = presence[step - s0];
+                        if (here.empty() || here[wanted[w].second] != 0) {
+                            t.present[t.at(wanted[w].first, step - first)] = 1;
+                        }
+                    }
+                }
+                // Brick by brick, all of the chunk's steps of a column at once: each particle's
+                // samples of the chunk are then adjacent in the output, written together.
+                tbb::parallel_for(std::size_t{0}, bricks.size(), [&](std::size_t k) {
+                    const auto [b, begin] = bricks[k];
+                    const std::size_t end =
+                        k + 1 < bricks.size() ? bricks[k + 1].second : wanted.size();
+                    const std::size_t brick_rows = std::min(R, (b + 1) * B) - b * B;
+                    const std::size_t last_local = wanted[end - 1].second - b * B;
+                    auto& buffer = scratch.local();
+                    for (std::size_t a = 0; a < columns.size(); ++a) {
+                        const auto nc = static_cast<std::size_t>(columns[a]->components);
+                        const std::size_t per_step = brick_rows * nc;
+                        if (buffer.size() < per_step * n_steps) {
+                            buffer.resize(per_step * n_steps);
+                        }
+                        for (std::size_t step = s0; step <= s1; ++step) {
                             const auto& e = entry(c,
-                                                  {BlockKind::column, si,
+                                                  {BlockKind::column,
+                                                   static_cast<std::uint32_t>(step - ci.first_step),
                                                    static_cast<std::uint32_t>(b), columns[a]->name},
                                                   step);
-                            const auto values = c.read_values<float>(e);
-                            for (std::size_t w = begin; w < end; ++w) {
-                                const auto [particle, row] = wanted[w];
-                                const std::size_t local = row - b * B;
-                                if ((local + 1) * nc > values.size()) {
-                                    throw FormatError(c.path().string(), std::nullopt, e.offset,
-                                                      fmt::format("column '{}' brick {} is short",
-                                                                  columns[a]->name, b));
-                                }
-                                const bool here = presence.empty() || presence[row] != 0;
-                                if (!here) {
-                                    continue;
-                                }
-                                const std::size_t at = t.at(particle, ts);
-                                t.present[at] = 1;
-                                auto* dst = a == 0 ? t.position.data() + 3 * at
-                                                   : t.attributes[a - 1].data() + nc * at;
-                                std::copy_n(values.data() + local * nc, nc, dst);
+                            if (e.raw_size != per_step * sizeof(float)) {
+                                throw FormatError(c.path().string(), std::nullopt, e.offset,
+                                                  fmt::format("column '{}' brick {}: {} bytes, "
+                                                              "expected {}",
+                                                              columns[a]->name, b, e.raw_size,
+                                                              per_step * sizeof(float)));
                             }
+                            // Rows up to the last wanted one of the brick.
+                            c.read_prefix(e, std::as_writable_bytes(std::span<float>(
+                                                 buffer.data() + (step - s0) * per_step,
+                                                 (last_local + 1) * nc)));
                         }
-                    });
+                        float* out = a == 0 ? t.position.data() : t.attributes[a - 1].data();
+                        for (std::size_t w = begin; w < end; ++w) {
+                            const auto [particle, row] = wanted[w];
+                            const std::size_t local = row - b * B;
+                            float* dst = out + nc * t.at(particle, s0 - first);
+                            const float* src = buffer.data() + local * nc;
+                            gather_steps(src, per_step, n_steps, nc, dst);
+                        }
+                    }
+                });
+                // Rows of absent particles hold filler in the blocks: zeros in the output.
+                for (std::size_t step = s0; step <= s1; ++step) {
+                    const auto& here = presence[step - s0];
+                    if (here.empty()) {
+                        continue;
+                    }
+                    for (const auto& [particle, row] : wanted) {
+                        if (here[row] != 0) {
+                            continue;
+                        }
+                        const std::size_t at = t.at(particle, step - first);
+                        std::fill_n(t.position.data() + 3 * at, 3, 0.0f);
+                        for (std::size_t a = 0; a < t.attributes.size(); ++a) {
+                            const auto nc = static_cast<std::size_t>(t.components[a]);
+                            std::fill_n(t.attributes[a].data() + nc * at, nc, 0.0f);
+                        }
+                    }
                 }
             });
     }
@@ -476,13 +607,39 @@ std::vector<std::uint64_t> Store::particle_ids(std::size_t first, std::size_t la
     }
     std::vector<std::uint64_t> out;
     for (std::size_t cn = manifest_.steps[first].chunk; cn <= manifest_.steps[last].chunk; ++cn) {
-        const auto index = row_ids(cn);
-        const auto middle = out.size();
-        out.insert(out.end(), index->row_ids.begin(), index->row_ids.end());
-        std::sort(out.begin() + static_cast<std::ptrdiff_t>(middle), out.end());
-        std::inplace_merge(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(middle),
-                           out.end());
-        out.erase(std::unique(out.begin(), out.end()), out.end());
+        with_context(
+            fmt::format("listing the IDs of chunk {} of store '{}'", cn, path_.string()), [&] {
+                const auto c_reader = chunk(cn);
+                const auto& c = *c_reader;
+                // The sorted ID blocks follow each other in ID order: together they
+                // are the chunk's IDs, ascending.
+                const auto middle = out.size();
+                for (std::uint32_t b = 0;; ++b) {
+                    const auto* e = c.find({BlockKind::sorted_ids, 0, b, ""});
+                    if (e == nullptr) {
+                        break;
+                    }
+                    const auto ids = c.read_values<std::uint64_t>(*e);
+                    if (!ids.empty() && out.size() > middle && ids.front() <= out.back()) {
+                        throw FormatError(c.path().string(), std::nullopt, e->offset,
+                                          fmt::format("sorted ID block {} does not "
+                                                      "follow the one before",
+                                                      b));
+                    }
+                    out.insert(out.end(), ids.begin(), ids.end());
+                }
+                if (out.size() - middle != manifest_.chunks[cn].rows) {
+                    throw FormatError(c.path().string(), std::nullopt, std::nullopt,
+                                      fmt::format("the ID index holds {} IDs, the "
+                                                  "manifest lists {} rows",
+                                                  out.size() - middle, manifest_.chunks[cn].rows));
+                }
+                if (middle > 0) {
+                    std::inplace_merge(
+                        out.begin(), out.begin() + static_cast<std::ptrdiff_t>(middle), out.end());
+                    out.erase(std::unique(out.begin(), out.end()), out.end());
+                }
+            });
     }
     return out;
 }

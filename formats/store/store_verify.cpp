@@ -17,7 +17,7 @@ namespace {
 
 bool chunk_wide(BlockKind kind) {
     return kind == BlockKind::sorted_ids || kind == BlockKind::sorted_rows ||
-           kind == BlockKind::id_fences;
+           kind == BlockKind::id_fences || kind == BlockKind::row_ids;
 }
 
 std::string block_name(const BlockKey& key) {
@@ -26,6 +26,7 @@ std::string block_name(const BlockKey& key) {
             return fmt::format("column '{}' brick {}", key.name, key.index);
         case BlockKind::sorted_ids:
         case BlockKind::sorted_rows:
+        case BlockKind::row_ids:
             return fmt::format("{} block {}", block_kind_name(key.kind), key.index);
         case BlockKind::part_coordinates:
             return fmt::format("part coordinates of part {}", key.index);
@@ -258,6 +259,24 @@ class ChunkCheck {
             fences = values_of<std::uint64_t>(*fences_entry);
         }
         std::vector<std::uint8_t> row_seen(static_cast<std::size_t>(info_.rows), 0);
+        // The IDs in row order, which must agree with the sorted index row for row.
+        std::vector<std::uint64_t> row_ids(static_cast<std::size_t>(info_.rows), 0);
+        std::vector<std::uint8_t> row_id_known(static_cast<std::size_t>(info_.rows), 0);
+        for (std::size_t b = 0; b < nb; ++b) {
+            const auto idx = static_cast<std::uint32_t>(b);
+            const auto n = brick_size(b);
+            if (const auto* e =
+                    expect(std::nullopt, {BlockKind::row_ids, 0, idx, ""}, ValueType::uint64, n)) {
+                const auto ids = values_of<std::uint64_t>(*e);
+                if (ids.size() == n) {
+                    std::copy(ids.begin(), ids.end(),
+                              row_ids.begin() + static_cast<std::ptrdiff_t>(b * m_.brick_rows));
+                    std::fill_n(
+                        row_id_known.begin() + static_cast<std::ptrdiff_t>(b * m_.brick_rows), n,
+                        std::uint8_t{1});
+                }
+            }
+        }
         bool complete = true;
         std::optional<std::uint64_t> previous;
         for (std::size_t b = 0; b < nb; ++b) {
@@ -292,6 +311,15 @@ class ChunkCheck {
                     break;
                 }
                 previous = ids[i];
+            }
+            for (std::size_t i = 0; i < rows.size() && i < ids.size(); ++i) {
+                const auto r = rows[i];
+                if (r < row_ids.size() && row_id_known[r] != 0 && row_ids[r] != ids[i]) {
+                    problem(std::nullopt, block_name({BlockKind::row_ids, 0, idx, ""}),
+                            fmt::format("row {} holds ID {}, the sorted index says {}", r,
+                                        row_ids[r], ids[i]));
+                    break;
+                }
             }
             for (const auto r : rows) {
                 if (r >= row_seen.size() || row_seen[r] != 0) {

@@ -4,6 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cstring>
 #include <fstream>
 #include <random>
@@ -73,6 +74,87 @@ TEST(BlockCodec, EqualValuesAreStoredOnce) {
     EXPECT_EQ(encoded.codec, Codec::constant);
     EXPECT_EQ(encoded.bytes.size(), 4u);
     EXPECT_EQ(round_trip(radius, Codec::shuffle_zstd), radius);
+}
+
+TEST(BlockCodec, LongRunsOfEqualTuplesTakeTheRunsCodecAndDamagedRunsAreRefused) {
+    // A spin (w, 0, 0) that is zero for most particles and 0.5 rad/s for runs of them.
+    std::vector<float> spin(3 * 4096, 0.0f);
+    for (std::size_t r = 1000; r < 1700; ++r) {
+        spin[3 * r] = 0.5f;
+    }
+    const auto raw = std::as_bytes(std::span<const float>(spin));
+    const auto encoded = encode_block(raw, 4, Codec::lz4, 1, 3);
+    ASSERT_EQ(encoded.codec, Codec::runs);
+    EXPECT_EQ(encoded.bytes.size(), 3u * (4 + 12));  // zeros, 0.5, zeros
+    std::vector<float> out(spin.size());
+    decode_block(encoded.codec, encoded.bytes, std::as_writable_bytes(std::span<float>(out)), 4, 3);
+    EXPECT_EQ(std::memcmp(out.data(), spin.data(), spin.size() * 4), 0);
+    // Counts that overrun the block, or stop short of it, never decode.
+    auto bad = encoded.bytes;
+    bad[0] = std::byte{0xff};
+    EXPECT_THROW(
+        decode_block(Codec::runs, bad, std::as_writable_bytes(std::span<float>(out)), 4, 3),
+        ValueError);
+    bad = encoded.bytes;
+    bad.resize(2 * (4 + 12));
+    EXPECT_THROW(
+        decode_block(Codec::runs, bad, std::as_writable_bytes(std::span<float>(out)), 4, 3),
+        ValueError);
+    // Values that change every few rows are not worth runs: LZ4 or raw instead.
+    std::vector<float> material(4096);
+    for (std::size_t i = 0; i < material.size(); ++i) {
+        material[i] = static_cast<float>((i / 3) % 2);
+    }
+    const auto m = encode_block(std::as_bytes(std::span<const float>(material)), 4, Codec::lz4);
+    EXPECT_NE(m.codec, Codec::runs);
+    std::vector<float> mout(material.size());
+    decode_block(m.codec, m.bytes, std::as_writable_bytes(std::span<float>(mout)), 4);
+    EXPECT_EQ(mout, material);
+}
+
+TEST(BlockCodec, APrefixDecodesToTheFirstValuesOfTheBlockWithEveryCodec) {
+    // Positions on a lattice (LZ4 pays), a spin in long runs, a constant, noise (raw), and a
+    // smooth ramp for zstd.
+    std::vector<float> lattice(3 * 4096), spin(3 * 4096, 0.0f), constant(4096, 0.003f), noise(4096),
+        ramp(4096);
+    std::mt19937 rng(3);
+    for (std::size_t i = 0; i < 4096; ++i) {
+        for (std::size_t a = 0; a < 3; ++a) {
+            lattice[3 * i + a] = 0.006f * static_cast<float>((i >> (4 * a)) & 15);
+        }
+        spin[3 * i] = i >= 2000 && i < 2100 ? 0.5f : 0.0f;
+        noise[i] = std::bit_cast<float>(static_cast<std::uint32_t>(rng()) & 0x3fffffffu);
+        ramp[i] = 0.25f + 1e-4f * static_cast<float>(i % 977);
+    }
+    struct Case {
+        const std::vector<float>* values;
+        std::size_t components;
+        Codec preferred;
+        Codec expected;
+    };
+    const Case cases[] = {{&lattice, 3, Codec::lz4, Codec::lz4},
+                          {&spin, 3, Codec::lz4, Codec::runs},
+                          {&constant, 1, Codec::lz4, Codec::constant},
+                          {&noise, 1, Codec::lz4, Codec::raw},
+                          {&ramp, 1, Codec::shuffle_zstd, Codec::shuffle_zstd}};
+    for (const auto& c : cases) {
+        const auto raw = std::as_bytes(std::span<const float>(*c.values));
+        const auto encoded = encode_block(raw, 4, c.preferred, 1, c.components);
+        ASSERT_EQ(encoded.codec, c.expected) << codec_name(c.expected);
+        for (const std::size_t rows : {1u, 7u, 2050u, 4096u}) {
+            std::vector<float> out(rows * c.components, -1.0f);
+            decode_block_prefix(encoded.codec, encoded.bytes,
+                                std::as_writable_bytes(std::span<float>(out)), raw.size(), 4,
+                                c.components);
+            EXPECT_EQ(std::memcmp(out.data(), c.values->data(), out.size() * 4), 0)
+                << codec_name(c.expected) << ", " << rows << " rows";
+        }
+    }
+    std::vector<float> out(5);  // not whole tuples of 3
+    EXPECT_THROW(decode_block_prefix(Codec::raw, std::as_bytes(std::span<const float>(lattice)),
+                                     std::as_writable_bytes(std::span<float>(out)),
+                                     lattice.size() * 4, 4, 3),
+                 ValueError);
 }
 
 TEST(BlockCodec, DamagedBytesNeverDecodeSilentlyShort) {

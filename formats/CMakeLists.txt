@@ -20,3 +20,4 @@ granary_target_warnings(granary_formats)
 
 add_subdirectory(store)
 add_subdirectory(vtk_xml)
+add_subdirectory(image)

@@ -4,6 +4,12 @@ if(NOT embree_FOUND)
     message(STATUS "Embree not found: the embree backend is compiled out")
     return()
 endif()
-add_library(granary_embree embree_renderer.cpp)
+# embree_scene: geometry and filters; embree_trace: one ray; embree_renderer: the image loop.
+add_library(granary_embree
+    embree_device.cpp
+    embree_scene.cpp
+    embree_trace.cpp
+    embree_renderer.cpp
+)
 target_link_libraries(granary_embree PUBLIC granary_render PRIVATE embree TBB::tbb)
 granary_target_warnings(granary_embree)

@@ -1,1 +1,14 @@
-# Written with issue 5.
+# Issue 5: the scene, camera and camera files, the backend table, and the Embree backend.
+granary_add_test(render_scene_test LABELS unit
+    SOURCES backends/scene_test.cpp backends/camera_test.cpp support/scratch.cpp
+    LIBS granary_render)
+target_compile_definitions(render_scene_test PRIVATE
+    GRANARY_CAMERA_SCHEMA="${PROJECT_SOURCE_DIR}/schemas/camera.schema.json")
+granary_add_test(backend_registry_test LABELS unit
+    SOURCES backends/registry_test.cpp
+    LIBS granary_backends)
+if(TARGET granary_embree)
+    granary_add_test(embree_renderer_test LABELS unit
+        SOURCES backends/embree_renderer_test.cpp
+        LIBS granary_embree TBB::tbb)
+endif()

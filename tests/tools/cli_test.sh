@@ -102,9 +102,21 @@ check not-a-store 1 "no manifest.json" -- "$granary" info conv
 # Damage: a flipped byte is named by verify and by the reader.
 cp -r conv.granary bad.granary
 chunk=$(ls bad.granary/chunks/*.gch | head -1)
-printf '\xff\xff\xff\xff' | dd of="$chunk" bs=1 seek=200 conv=notrunc status=none
+# The middle of the file: particle columns, which every export reads (the ID index at its start
+# is read only for trajectories and verify).
+middle=$(($(stat -c %s "$chunk") / 2))
+printf '\xff\xff\xff\xff' | dd of="$chunk" bs=1 seek="$middle" conv=notrunc status=none
 check verify-damage 1 "checksum" -- "$granary" verify bad.granary
-check export-damage 1 "checksum" -- "$granary" export bad.granary --step 0 -o d.vtp
+check export-damage 1 "checksum" -- "$granary" export bad.granary --all -o d.pvd
+
+# compare: arguments and unreadable files (comparisons of real EXR files: compare_command_test).
+check compare-help 0 "--max-id-mismatch" -- "$granary" compare --help
+check compare-one-file 2 "candidate" -- "$granary" compare a.exr
+check compare-missing 1 "absent.exr" -- "$granary" compare absent.exr absent.exr
+echo "not an image" >text.exr
+check compare-not-exr 1 "text.exr: not an OpenEXR file" -- "$granary" compare text.exr text.exr
+check compare-bad-threshold 2 "--max-off-share" -- "$granary" compare text.exr text.exr \
+    --max-off-share 3
 
 echo "$passed passed, $failed failed"
 [[ $failed -eq 0 ]]

@@ -9,6 +9,7 @@ add_executable(granary
     verify_command.cpp
     pathlines_command.cpp
     export_command.cpp
+    compare_command.cpp
 )
-target_link_libraries(granary PRIVATE granary_generate granary_converters granary_store granary_pathlines granary_surfaces granary_vtk_xml granary_core CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(granary PRIVATE granary_generate granary_converters granary_store granary_pathlines granary_surfaces granary_vtk_xml granary_image granary_render granary_core CLI11::CLI11 nlohmann_json::nlohmann_json)
 granary_target_warnings(granary)

@@ -17,6 +17,7 @@ const std::vector<Command>& commands() {
         {"pathlines", "Write particle paths from a store as .vtp (ParaView) or .csv",
          &setup_pathlines},
         {"export", "Write store steps as VTK files for ParaView (.vtp, .pvd)", &setup_export},
+        {"compare", "Compare two rendered framebuffers (.exr): ids, depth, colour", &setup_compare},
         {"demo", "Generate the demo data set and print its summary", &setup_demo},
     };
     return table;

@@ -36,5 +36,6 @@ Action setup_convert(CLI::App& app);
 Action setup_pathlines(CLI::App& app);
 Action setup_export(CLI::App& app);
 Action setup_verify(CLI::App& app);
+Action setup_compare(CLI::App& app);
 
 }  // namespace granary::cli

@@ -8,3 +8,10 @@ add_library(granary_surfaces surfaces/triangulate.cpp)
 target_include_directories(granary_surfaces PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(granary_surfaces PUBLIC granary_store PRIVATE fmt::fmt granary_core)
 granary_target_warnings(granary_surfaces)
+
+# Scenes for the renderers from a store's step.
+add_library(granary_store_scene render/store_scene.cpp)
+target_include_directories(granary_store_scene PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(granary_store_scene PUBLIC granary_store granary_render
+    PRIVATE granary_surfaces fmt::fmt granary_core)
+granary_target_warnings(granary_store_scene)

@@ -86,3 +86,4 @@ include(store/crash_tests.cmake OPTIONAL)
 # Issue 5: images, colour maps, comparison (tests/image) and the backends (tests/backends).
 include(image/image_tests.cmake)
 include(backends/backend_tests.cmake)
+include(render/render_tests.cmake)

@@ -118,5 +118,25 @@ check compare-not-exr 1 "text.exr: not an OpenEXR file" -- "$granary" compare te
 check compare-bad-threshold 2 "--max-off-share" -- "$granary" compare text.exr text.exr \
     --max-off-share 3
 
+# render: a step to PNG and EXR through the Embree backend; the saved camera reproduces the
+# view exactly, so a second render compares equal; sequences write numbered frames.
+check render-help 0 "--opacity-by" -- "$granary" render --help
+check render-png 0 "1 frame of 160×120" -- "$granary" render conv.granary --step 2 --width 160 \
+    --height 120 --colorbar -o r.png --save-camera cam.json
+expect render-png-written test -s r.png
+check render-exr 0 "1 frame" -- "$granary" render conv.granary --step 2 --width 160 \
+    --height 120 -o r1.exr --camera cam.json
+check render-exr-again 0 "1 frame" -- "$granary" render conv.granary --step 2 --width 160 \
+    --height 120 -o r2.exr --camera cam.json
+check render-same-view 0 "" -- "$granary" compare r1.exr r2.exr
+check render-sequence 0 "3 frames" -- "$granary" render conv.granary --steps 1:3 --width 64 \
+    --height 48 --opacity-by velocity -o seq.png
+expect render-sequence-frames test -s seq_0001.png -a -s seq_0003.png
+check render-bad-attribute 2 "no attribute 'speed'" -- "$granary" render conv.granary \
+    --color-by speed -o x.png
+check render-bad-backend 2 "unknown backend 'embre'" -- "$granary" render conv.granary \
+    --backend embre -o x.png
+check render-bad-output 2 "write .png or .exr" -- "$granary" render conv.granary -o x.jpg
+
 echo "$passed passed, $failed failed"
 [[ $failed -eq 0 ]]

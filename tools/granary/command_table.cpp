@@ -17,6 +17,8 @@ const std::vector<Command>& commands() {
         {"pathlines", "Write particle paths from a store as .vtp (ParaView) or .csv",
          &setup_pathlines},
         {"export", "Write store steps as VTK files for ParaView (.vtp, .pvd)", &setup_export},
+        {"render", "Render steps of a store to EXR or PNG (Embree reference ray tracer)",
+         &setup_render},
         {"compare", "Compare two rendered framebuffers (.exr): ids, depth, colour", &setup_compare},
         {"demo", "Generate the demo data set and print its summary", &setup_demo},
     };

@@ -37,5 +37,6 @@ Action setup_pathlines(CLI::App& app);
 Action setup_export(CLI::App& app);
 Action setup_verify(CLI::App& app);
 Action setup_compare(CLI::App& app);
+Action setup_render(CLI::App& app);
 
 }  // namespace granary::cli

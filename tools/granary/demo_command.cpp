@@ -1,6 +1,6 @@
 // `granary demo`: the data set and summary that README's first command shows: the ribbon
 // blender generated as EnSight, converted into a store, and the pathlines of a few particles
-// written for ParaView and as CSV.
+// written for ParaView and as CSV, and one step rendered with the Embree backend.
 #include <fmt/format.h>
 
 #include <memory>
@@ -10,6 +10,7 @@
 #include "filters/pathlines/vtp_sink.h"
 #include "tools/granary/command_table.h"
 #include "tools/granary/generate_command.h"
+#include "tools/granary/render_command.h"
 #include "tools/granary/store_info.h"
 
 namespace granary::cli {
@@ -43,7 +44,27 @@ Action setup_demo(CLI::App& app) {
         (void)filters::extract_pathlines(s, paths, csv);
         fmt::print("\npathlines of {} particles ({} points): {} and {}\n", p.particles, p.samples,
                    (*out / "pathlines.vtp").string(), (*out / "pathlines.csv").string());
-        return kOk;
+        // One step with the turning ribbons, the pathlines as tubes and a see-through trough,
+        // ray traced: a picture (PNG) and the framebuffer with depth and IDs (EXR).
+        RenderRequest frame;
+        frame.store = store.string();
+        frame.step = 25;
+        frame.pathlines = (*out / "pathlines.vtp").string();
+        frame.surface_opacity = 0.35f;
+        frame.colorbar = true;
+        frame.width = 1280;
+        frame.height = 720;
+        frame.save_camera = (*out / "camera.json").string();
+        frame.output = (*out / "frame.png").string();
+        fmt::print("\n");
+        if (const int rc = run_render(frame); rc != kOk) {
+            return rc;
+        }
+        frame.camera = frame.save_camera;
+        frame.save_camera.clear();
+        frame.colorbar = false;
+        frame.output = (*out / "frame.exr").string();
+        return run_render(frame);
     };
 }
 

@@ -45,7 +45,9 @@ inline glm::vec2 pixel_sample(int s, int count, SampleRng& rng) {
         return {jx, jy};
     }
     const float cell = 1.0f / static_cast<float>(n);
-    return {(static_cast<float>(s % n) + jx) * cell, (static_cast<float>(s / n) + jy) * cell};
+    const int column = s % n;  // the sample's cell in an n × n grid
+    const int row = s / n;
+    return {(static_cast<float>(column) + jx) * cell, (static_cast<float>(row) + jy) * cell};
 }
 
 /// A direction around the unit normal `n` with density cos(θ)/π (for ambient occlusion).

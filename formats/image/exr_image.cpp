@@ -120,7 +120,8 @@ void check_channels(const std::string& path, const Imf::ChannelList& channels) {
 
 void insert_slice(Imf::FrameBuffer& out, const char* name, Imf::PixelType type, const void* base,
                   const Imath::Box2i& window, std::size_t x_stride) {
-    const auto width = static_cast<std::size_t>(window.max.x - window.min.x + 1);
+    const std::size_t width =
+        static_cast<std::size_t>(window.max.x) - static_cast<std::size_t>(window.min.x) + 1;
     out.insert(name, Imf::Slice::Make(type, base, window, x_stride, x_stride * width));
 }
 

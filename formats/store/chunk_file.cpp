@@ -363,6 +363,32 @@ ChunkReader::ChunkReader(std::filesystem::path path, const ChunkSeal& seal)
     } catch (const ValueError& e) {
         throw FormatError(path_.string(), std::nullopt, h.directory_offset, e.what());
     }
+    for (const auto& e : entries_) {
+        if (e.key.kind == BlockKind::column) {
+            if (std::find(column_names_.begin(), column_names_.end(), e.key.name) ==
+                column_names_.end()) {
+                column_names_.push_back(e.key.name);
+            }
+            column_steps_ = std::max(column_steps_, e.key.step + 1);
+            column_bricks_ = std::max(column_bricks_, e.key.index + 1);
+        }
+    }
+    // Only as large as the blocks listed make it worth (a damaged directory naming brick 4e9
+    // falls back to the binary search).
+    const std::uint64_t cells =
+        std::uint64_t{column_names_.size()} * column_steps_ * column_bricks_;
+    if (cells > 0 && cells <= 4 * entries_.size()) {
+        column_table_.assign(cells, nullptr);
+        for (const auto& e : entries_) {
+            if (e.key.kind == BlockKind::column) {
+                const auto name = static_cast<std::size_t>(
+                    std::find(column_names_.begin(), column_names_.end(), e.key.name) -
+                    column_names_.begin());
+                column_table_[(name * column_steps_ + e.key.step) * column_bricks_ + e.key.index] =
+                    &e;
+            }
+        }
+    }
     void* map = ::mmap(nullptr, size_, PROT_READ, MAP_SHARED, fd, 0);
     if (map == MAP_FAILED) {
         throw IoError(fmt::format("cannot map chunk '{}': {}", path_.string(), os_error()));
@@ -377,6 +403,17 @@ ChunkReader::~ChunkReader() {
 }
 
 const BlockEntry* ChunkReader::find(const BlockKey& key) const {
+    if (key.kind == BlockKind::column && !column_table_.empty()) {
+        if (key.step >= column_steps_ || key.index >= column_bricks_) {
+            return nullptr;
+        }
+        for (std::size_t n = 0; n < column_names_.size(); ++n) {
+            if (column_names_[n] == key.name) {
+                return column_table_[(n * column_steps_ + key.step) * column_bricks_ + key.index];
+            }
+        }
+        return nullptr;
+    }
     const auto it =
         std::lower_bound(entries_.begin(), entries_.end(), key,
                          [](const BlockEntry& e, const BlockKey& k) { return e.key < k; });

@@ -139,6 +139,12 @@ class ChunkReader {
     std::uint64_t size_ = 0;
     const std::byte* map_ = nullptr;
     std::vector<BlockEntry> entries_;  // sorted by key
+    // Column blocks by (name, step, brick), the lookups of every step load: a table instead of
+    // a binary search with string comparisons.
+    std::vector<std::string> column_names_;
+    std::uint32_t column_steps_ = 0;
+    std::uint32_t column_bricks_ = 0;
+    std::vector<const BlockEntry*> column_table_;
 };
 
 /// Parses a directory (for the fuzzer and the reader): throws ValueError on malformed bytes.

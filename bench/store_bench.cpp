@@ -13,10 +13,12 @@
 //   store_bench [--dir D] [--particles N] [--steps S] [--reps R] [--brick-rows B] [--keep]
 //               [section ...]
 #include <benchmark/benchmark.h>
+#include <fcntl.h>
 #include <malloc.h>
 #include <spawn.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
+#include <unistd.h>
 #include <glm/vec3.hpp>
 
 #include <algorithm>
@@ -567,6 +569,41 @@ void section_read(const Settings& s) {
         }
         return watch.elapsed();
     };
+    // The same bytes read by two threads (each file in halves, pread into fresh buffers): the
+    // store decodes on both cores, so this is the floor it is fair to hold it to as well.
+    auto raw_read_two_threads = [&] {
+        const Stopwatch watch;
+        std::vector<std::unique_ptr<char[]>> buffers;
+        std::vector<std::pair<int, std::size_t>> files;
+        for (const auto& path : raw_files) {
+            const auto size = static_cast<std::size_t>(fs::file_size(path));
+            buffers.emplace_back(new char[size]);
+            files.emplace_back(::open(path.c_str(), O_RDONLY), size);
+        }
+        auto read_half = [&](std::size_t half) {
+            for (std::size_t f = 0; f < files.size(); ++f) {
+                const auto [fd, size] = files[f];
+                const std::size_t begin = half == 0 ? 0 : size / 2;
+                const std::size_t end = half == 0 ? size / 2 : size;
+                for (std::size_t at = begin; at < end;) {
+                    const auto n =
+                        ::pread(fd, buffers[f].get() + at, end - at, static_cast<off_t>(at));
+                    if (n <= 0) {
+                        throw std::runtime_error("pread failed");
+                    }
+                    at += static_cast<std::size_t>(n);
+                }
+            }
+        };
+        std::thread other(read_half, 1);
+        read_half(0);
+        other.join();
+        for (const auto& [fd, size] : files) {
+            ::close(fd);
+        }
+        benchmark::ClobberMemory();
+        return watch.elapsed();
+    };
     auto check = [&](const store::ParticleStep& p) {
         if (p.count() != particles) {
             throw std::runtime_error("read_step returned the wrong particle count");
@@ -602,6 +639,14 @@ void section_read(const Settings& s) {
         check(reused);
         return t;
     };
+    auto first_of_chunk_into = [&] {
+        (void)st.read_step(other_chunk_step, {"position"}, nowhere);
+        const Stopwatch watch;
+        st.read_step_into(0, {}, std::nullopt, reused);
+        const auto t = watch.elapsed();
+        check(reused);
+        return t;
+    };
     auto open_and_read = [&] {
         const Stopwatch watch;
         const auto fresh = store::Store::open(run.store);
@@ -626,7 +671,18 @@ void section_read(const Settings& s) {
     }
     const auto t =
         interleaved({raw_read, first_of_chunk, later_in_chunk, open_and_read, later_into}, s.reps);
+    auto sequence_into = [&] {
+        const Stopwatch watch;
+        for (std::size_t step = 0; step < S; ++step) {
+            st.read_step_into(step, {}, std::nullopt, reused);
+            benchmark::DoNotOptimize(reused.position.data());
+        }
+        return watch.elapsed() / static_cast<double>(S);
+    };
     const auto t_seq = interleaved({sequence}, s.slow_reps)[0];
+    const auto t_seq_into = interleaved({sequence_into}, s.slow_reps)[0];
+    const auto t_first_into = interleaved({raw_read, first_of_chunk_into}, s.reps)[1];
+    const auto t_raw2 = interleaved({raw_read, raw_read_two_threads}, s.reps)[1];
     std::printf("\n### Loading one step: %s particles, all %zu attributes, %.1f MB decoded\n\n",
                 with_commas(particles).c_str(), names.size() + 1, mb(raw_bytes));
     std::printf(
@@ -642,13 +698,18 @@ void section_read(const Settings& s) {
                                    : "not met");
     };
     row("raw: fread of the same bytes (one file per column) into fresh buffers", t[0], false);
+    row("raw, two threads: pread of each file's halves into fresh buffers", t_raw2, false);
     row("read_step, first step of a chunk (ID index decoded)", t[1], true);
     row("read_step, later step of the chunk (ID index cached)", t[2], true);
     row("Store::open + read_step(0)", t[3], false);
+    row("read_step_into, first step of a chunk (ID index decoded), arrays reused", t_first_into,
+        true);
     row("read_step_into, later step of the chunk, arrays reused", t[4], true);
     char what[96];
     std::snprintf(what, sizeof what, "read_step of steps 0..%zu in order, per step", S - 1);
     row(what, t_seq, true);
+    std::snprintf(what, sizeof what, "read_step_into of steps 0..%zu in order, per step", S - 1);
+    row(what, t_seq_into, true);
     std::printf("\nMedians of %d (the sequence: of %d).\n", s.reps, s.slow_reps);
     fs::remove_all(raw_dir);
 }
@@ -714,7 +775,7 @@ void section_trajectories(const Settings& s) {
                 s.picked, S, with_commas(all_ids.size()).c_str());
     std::printf(
         "| selection | attributes | bricks read per step | read_trajectories (CPU) | "
-        "read_step of every step + pick (CPU) | speed-up | goal >= 20x |\n");
+        "read_step_into of every step + pick (CPU) | speed-up | goal >= 20x |\n");
     std::printf("| --- | --- | ---: | ---: | ---: | ---: | --- |\n");
     const std::uint64_t max_id = all_ids.back();
     for (const bool all_attributes : {true, false}) {
@@ -727,9 +788,11 @@ void section_trajectories(const Settings& s) {
             comps.push_back(static_cast<std::size_t>(st.manifest().attribute(n)->components));
         }
         for (const auto* ids : {&random_ids, &near_ids}) {
-            // The baseline: every step read (the same attributes) and the particles picked out
-            // into the same particle-major layout.
+            // The baseline: every step read (the same attributes, into arrays reused from step
+            // to step: the fastest way the store offers) and the particles picked out into the
+            // same particle-major layout.
             store::Trajectories picked;
+            store::ParticleStep p;
             auto read_and_pick = [&] {
                 const Stopwatch watch;
                 std::vector<std::int32_t> slot(max_id + 1, -1);
@@ -746,7 +809,7 @@ void section_trajectories(const Settings& s) {
                     picked.attributes[a].assign(P * S * comps[a], 0.0f);
                 }
                 for (std::size_t step = 0; step < S; ++step) {
-                    const auto p = st.read_step(step, attributes);
+                    st.read_step_into(step, attributes, std::nullopt, p);
                     for (std::size_t i = 0; i < p.count(); ++i) {
                         const auto id = p.ids[i];
                         if (id > max_id || slot[id] < 0) {
@@ -888,9 +951,10 @@ int run_benchmarks(int argc, char** argv) {
                    a == "size") {
             s.sections.insert(a);
         } else {
-            std::fprintf(stderr,
-                         "usage: store_bench [--dir D] [--particles N] [--steps S] [--reps R] "
-                         "[--brick-rows B] [--keep] [convert] [rss] [read] [trajectories] [size]\n");
+            std::fprintf(
+                stderr,
+                "usage: store_bench [--dir D] [--particles N] [--steps S] [--reps R] "
+                "[--brick-rows B] [--keep] [convert] [rss] [read] [trajectories] [size]\n");
             return 2;
         }
     }

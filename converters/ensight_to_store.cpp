@@ -45,7 +45,7 @@ struct VariableLayout {
 VariableLayout layout_of(const EnsightRun& run, const ConvertOptions& o) {
     VariableLayout l;
     l.attributes.push_back(
-        {"position", store::ValueType::float32, 3, o.store.column_codec, {}, {}});
+        {"position", store::ValueType::float32, 3, o.store.position_codec, {}, {}});
     for (const auto& v : run.definition().variables) {
         const int nc = ensight::component_count(v.shape);
         std::vector<std::string> names = {v.name};

@@ -466,6 +466,77 @@ void decode_block_prefix(Codec codec, std::span<const std::byte> stored, std::sp
     throw ValueError(fmt::format("unknown codec {}", static_cast<int>(codec)));
 }
 
+void decode_block_rows(Codec codec, std::span<const std::byte> stored, std::span<std::byte> out,
+                       std::size_t raw_size, std::size_t element_size, std::size_t components,
+                       std::span<const std::uint32_t> rows) {
+    if (rows.empty()) {
+        return;
+    }
+    const std::size_t tuple = element_size * std::max<std::size_t>(components, 1);
+    const std::size_t end = (std::size_t{rows.back()} + 1) * tuple;
+    if (end > raw_size || end > out.size() || raw_size % tuple != 0) {
+        throw ValueError(fmt::format("row {} asked of a block of {} bytes of {}-byte tuples",
+                                     rows.back(), raw_size, tuple));
+    }
+    switch (codec) {
+        case Codec::raw:
+            if (stored.size() != raw_size) {
+                throw ValueError(
+                    fmt::format("a raw block of {} bytes, expected {}", stored.size(), raw_size));
+            }
+            for (const auto r : rows) {
+                std::memcpy(out.data() + r * tuple, stored.data() + r * tuple, tuple);
+            }
+            return;
+        case Codec::constant:
+            if (stored.size() != element_size) {
+                throw ValueError(fmt::format("a constant block of {} bytes, expected {}",
+                                             stored.size(), element_size));
+            }
+            for (const auto r : rows) {
+                for (std::size_t k = 0; k < tuple; k += element_size) {
+                    std::memcpy(out.data() + r * tuple + k, stored.data(), element_size);
+                }
+            }
+            return;
+        case Codec::runs: {
+            // Walk the runs beside the ascending rows; the counts are checked as decode does.
+            const std::size_t record = 4 + tuple;
+            if (stored.size() % record != 0) {
+                throw ValueError(
+                    fmt::format("a runs block of {} bytes is not made of {}-byte "
+                                "runs",
+                                stored.size(), record));
+            }
+            std::size_t run_end = 0;  // tuples covered by the runs so far
+            std::size_t k = 0;
+            for (std::size_t at = 0; at < stored.size() && k < rows.size(); at += record) {
+                std::uint32_t count = 0;
+                std::memcpy(&count, stored.data() + at, 4);
+                if (count == 0 || count > raw_size / tuple - run_end) {
+                    throw ValueError(fmt::format("a run of {} tuples where {} remain", count,
+                                                 raw_size / tuple - run_end));
+                }
+                run_end += count;
+                for (; k < rows.size() && rows[k] < run_end; ++k) {
+                    std::memcpy(out.data() + std::size_t{rows[k]} * tuple, stored.data() + at + 4,
+                                tuple);
+                }
+            }
+            if (k < rows.size()) {
+                throw ValueError(fmt::format("the runs stop before row {}", rows[k]));
+            }
+            return;
+        }
+        case Codec::lz4:
+        case Codec::shuffle_zstd:
+        case Codec::delta_shuffle_zstd:
+            decode_block_prefix(codec, stored, out.first(end), raw_size, element_size, components);
+            return;
+    }
+    throw ValueError(fmt::format("unknown codec {}", static_cast<int>(codec)));
+}
+
 std::uint64_t checksum(std::span<const std::byte> bytes) {
     return XXH3_64bits(bytes.data(), bytes.size());
 }

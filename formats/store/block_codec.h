@@ -75,6 +75,14 @@ void decode_block_prefix(Codec codec, std::span<const std::byte> stored, std::sp
                          std::size_t raw_size, std::size_t element_size,
                          std::size_t components = 1);
 
+/// Decodes the tuples of `rows` (ascending tuple indices) of a block of `raw_size` bytes into
+/// their places in `out` (the block's layout, at least up to the last row); other places are
+/// left as they are. Raw, constant and runs blocks write only those tuples; LZ4 and zstd decode
+/// the prefix up to the last row.
+void decode_block_rows(Codec codec, std::span<const std::byte> stored, std::span<std::byte> out,
+                       std::size_t raw_size, std::size_t element_size, std::size_t components,
+                       std::span<const std::uint32_t> rows);
+
 /// XXH3 64-bit hash (seed 0) of `bytes`: the checksum of every block, directory and header.
 [[nodiscard]] std::uint64_t checksum(std::span<const std::byte> bytes);
 

@@ -187,8 +187,10 @@ BuiltChunk write_chunk(const std::filesystem::path& file, const ChunkLayout& lay
     // The ID index is read with the first step a reader loads from a chunk and by every
     // trajectory lookup. Raw, a lookup is a binary search in the mapped file and the row IDs a
     // copy (LZ4 halves 8-byte IDs but decodes them at about 1 GB/s; zstd slower still); a store
-    // asked to be compact (zstd columns) compresses them instead, 12 bytes a row a chunk.
-    const bool compact = layout.attributes.at(0).codec == Codec::shuffle_zstd;
+    // asked to be compact (zstd columns) compresses them instead, 20 bytes a row a chunk.
+    const bool compact =
+        std::any_of(layout.attributes.begin(), layout.attributes.end(),
+                    [](const AttributeInfo& a) { return a.codec == Codec::shuffle_zstd; });
     const Codec row_id_codec = compact ? Codec::delta_shuffle_zstd : Codec::raw;
     const Codec sorted_id_codec = compact ? Codec::delta_shuffle_zstd : Codec::raw;
     const Codec sorted_row_codec = compact ? Codec::shuffle_zstd : Codec::raw;

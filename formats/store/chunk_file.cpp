@@ -466,4 +466,16 @@ void ChunkReader::read_prefix(const BlockEntry& entry, std::span<std::byte> out)
     }
 }
 
+void ChunkReader::read_rows(const BlockEntry& entry, std::span<std::byte> out,
+                            std::span<const std::uint32_t> rows) const {
+    const auto stored = stored_bytes(entry);
+    try {
+        decode_block_rows(entry.codec, stored, out, entry.raw_size, value_size(entry.type),
+                          entry.components, rows);
+    } catch (const ValueError& e) {
+        throw FormatError(path_.string(), std::nullopt, entry.offset,
+                          fmt::format("{}: {}", describe(entry), e.what()));
+    }
+}
+
 }  // namespace granary::store

@@ -124,6 +124,9 @@ class ChunkReader {
     void read(const BlockEntry& entry, std::span<std::byte> out) const;
     /// The first `out.size()` bytes of the block (whole tuples), decoding no further than needed.
     void read_prefix(const BlockEntry& entry, std::span<std::byte> out) const;
+    /// The tuples of `rows` (ascending) into their places in `out` (see decode_block_rows).
+    void read_rows(const BlockEntry& entry, std::span<std::byte> out,
+                   std::span<const std::uint32_t> rows) const;
     template <typename T>
     std::vector<T> read_values(const BlockEntry& entry) const {
         std::vector<T> v(entry.raw_size / sizeof(T));

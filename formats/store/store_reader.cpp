@@ -310,20 +310,34 @@ void Store::read_step_into(std::size_t step, const std::vector<std::string>& att
             for (const auto& n : names) {
                 columns.push_back(manifest_.attribute(n));
             }
-            const auto index = row_ids(info.chunk);
             if (!box && presence.empty()) {
-                // Every row present and wanted: each block decodes straight into the output.
+                // Every row present and wanted: each block decodes straight into the output,
+                // the row IDs too (from the mapped chunk: no cached copy to copy again).
                 p.time = info.time;
-                p.ids.assign(index->row_ids.begin(), index->row_ids.end());
+                p.ids.resize(R);
                 p.position.resize(3 * R);
                 p.attributes.resize(names.size());
                 for (std::size_t a = 0; a < names.size(); ++a) {
                     p.attributes[a].resize(R *
                                            static_cast<std::size_t>(columns[a + 1]->components));
                 }
-                tbb::parallel_for(std::size_t{0}, bricks * columns.size(), [&](std::size_t job) {
-                    const std::size_t b = job / columns.size();
-                    const std::size_t a = job % columns.size();
+                const std::size_t jobs_per_brick = columns.size() + 1;
+                tbb::parallel_for(std::size_t{0}, bricks * jobs_per_brick, [&](std::size_t job) {
+                    const std::size_t b = job / jobs_per_brick;
+                    if (job % jobs_per_brick == columns.size()) {
+                        const std::size_t n = std::min(R, (b + 1) * B) - b * B;
+                        const auto& e = entry(
+                            c, {BlockKind::row_ids, 0, static_cast<std::uint32_t>(b), ""}, step);
+                        if (e.values() != n) {
+                            throw FormatError(c.path().string(), std::nullopt, e.offset,
+                                              fmt::format("row ID block {} holds {} IDs, its "
+                                                          "brick {} rows",
+                                                          b, e.values(), n));
+                        }
+                        c.read(e, std::as_writable_bytes(std::span(p.ids).subspan(b * B, n)));
+                        return;
+                    }
+                    const std::size_t a = job % jobs_per_brick;
                     const auto nc = static_cast<std::size_t>(columns[a]->components);
                     const std::size_t first = b * B * nc;
                     const std::size_t n = (std::min(R, (b + 1) * B) - b * B) * nc;
@@ -347,6 +361,7 @@ void Store::read_step_into(std::size_t step, const std::vector<std::string>& att
                 }
                 return;
             }
+            const auto index = row_ids(info.chunk);
             // Per chosen brick: the rows kept (present, inside the box) and their values.
             struct Piece {
                 std::vector<std::uint32_t> rows;
@@ -541,7 +556,11 @@ Trajectories Store::read_trajectories(std::span<const std::uint64_t> ids, std::s
                     const std::size_t end =
                         k + 1 < bricks.size() ? bricks[k + 1].second : wanted.size();
                     const std::size_t brick_rows = std::min(R, (b + 1) * B) - b * B;
-                    const std::size_t last_local = wanted[end - 1].second - b * B;
+                    std::vector<std::uint32_t> local_rows;  // ascending: wanted is by row
+                    local_rows.reserve(end - begin);
+                    for (std::size_t w = begin; w < end; ++w) {
+                        local_rows.push_back(static_cast<std::uint32_t>(wanted[w].second - b * B));
+                    }
                     auto& buffer = scratch.local();
                     for (std::size_t a = 0; a < columns.size(); ++a) {
                         const auto nc = static_cast<std::size_t>(columns[a]->components);
@@ -562,10 +581,11 @@ Trajectories Store::read_trajectories(std::span<const std::uint64_t> ids, std::s
                                                               columns[a]->name, b, e.raw_size,
                                                               per_step * sizeof(float)));
                             }
-                            // Rows up to the last wanted one of the brick.
-                            c.read_prefix(e, std::as_writable_bytes(std::span<float>(
-                                                 buffer.data() + (step - s0) * per_step,
-                                                 (last_local + 1) * nc)));
+                            // Only the wanted rows (compressed blocks: up to the last one).
+                            c.read_rows(e,
+                                        std::as_writable_bytes(std::span<float>(
+                                            buffer.data() + (step - s0) * per_step, per_step)),
+                                        local_rows);
                         }
                         float* out = a == 0 ? t.position.data() : t.attributes[a - 1].data();
                         for (std::size_t w = begin; w < end; ++w) {

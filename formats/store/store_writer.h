@@ -17,8 +17,14 @@ struct StoreOptions {
     std::uint32_t brick_rows = 4096;
     std::uint32_t steps_per_chunk = 8;
     int zstd_level = 1;
-    /// Codec of the particle columns: lz4 loads fastest, shuffle_zstd is smaller.
+    /// Codec of the particle columns other than position: lz4 loads fast (runs where values
+    /// repeat), shuffle_zstd is smaller, raw fastest.
     Codec column_codec = Codec::lz4;
+    /// Codec of the positions, which every read needs (steps, boxes, trajectories, pictures):
+    /// raw by default, read without decoding. LZ4 halves lattice-like positions but decodes them
+    /// at about 2 GB/s, 5x slower than a copy; measured DEM positions rarely give it the quarter
+    /// it must save anyway.
+    Codec position_codec = Codec::raw;
 };
 
 class StoreWriter {

@@ -23,6 +23,7 @@ struct ConvertRequest {
     std::string store;
     std::string ids = "file";
     std::string codec = "lz4";
+    std::string position_codec = "raw";
     convert::ConvertOptions options;
     bool json = false;
     bool quiet = false;
@@ -58,8 +59,13 @@ Action setup_convert(CLI::App& app) {
         ->check(CLI::Range(-5, 19))
         ->capture_default_str();
     app.add_option("--codec", r->codec,
-                   "Particle columns: lz4 (fast to load), zstd (smaller) or raw (fastest to "
-                   "load, largest); all lossless")
+                   "Particle columns other than position: lz4 (fast to load), zstd (smaller) or "
+                   "raw (fastest to load, largest); all lossless")
+        ->check(CLI::IsMember({"lz4", "zstd", "raw"}))
+        ->capture_default_str();
+    app.add_option("--position-codec", r->position_codec,
+                   "Positions, which every read needs: raw (read without decoding), lz4 or zstd "
+                   "(with --codec zstd: the smallest store)")
         ->check(CLI::IsMember({"lz4", "zstd", "raw"}))
         ->capture_default_str();
     app.add_flag("--append", r->options.append,
@@ -72,9 +78,13 @@ Action setup_convert(CLI::App& app) {
             r->ids = "variable";
         }
         r->options.ids = kIdSources.at(r->ids);
-        r->options.store.column_codec = r->codec == "zstd"  ? store::Codec::shuffle_zstd
-                                        : r->codec == "raw" ? store::Codec::raw
-                                                            : store::Codec::lz4;
+        auto codec = [](const std::string& name) {
+            return name == "zstd"  ? store::Codec::shuffle_zstd
+                   : name == "raw" ? store::Codec::raw
+                                   : store::Codec::lz4;
+        };
+        r->options.store.column_codec = codec(r->codec);
+        r->options.store.position_codec = codec(r->position_codec);
         r->options.progress = !r->quiet && !r->json;
         const auto s = convert::convert_ensight(r->case_file, r->store, r->options);
         if (r->quiet) {

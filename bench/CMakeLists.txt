@@ -23,3 +23,10 @@ target_link_libraries(pathlines_vtk_bench PRIVATE granary_converters granary_sto
     VTK::CommonExecutionModel VTK::FiltersGeneral VTK::IOEnSight)
 vtk_module_autoinit(TARGETS pathlines_vtk_bench MODULES ${VTK_LIBRARIES})
 granary_target_warnings(pathlines_vtk_bench)
+
+if(TARGET granary_embree)
+    find_package(embree 3.13 CONFIG REQUIRED)
+    add_executable(render_bench render_bench.cpp)
+    target_link_libraries(render_bench PRIVATE granary_embree granary_render embree TBB::tbb)
+    granary_target_warnings(render_bench)
+endif()

@@ -36,6 +36,7 @@
 #include "converters/ensight_to_store.h"
 #include "filters/pathlines/csv_sink.h"
 #include "filters/pathlines/pathlines.h"
+#include "filters/pathlines/vtp_sink.h"
 #include "formats/store/store_reader.h"
 #include "tools/generate/dem_case.h"
 #include "tools/generate/run_writer.h"
@@ -267,6 +268,7 @@ int run_benchmark(int argc, char** argv) {
     const auto ensight_dir = dir / "ribbon";
     const auto store_path = dir / "ribbon.granary";
     const auto csv = dir / "pathlines.csv";
+    const auto vtp = dir / "pathlines.vtp";
     fs::remove_all(dir);
     fs::create_directories(ensight_dir);
     const auto c = generate::make_case("ribbon-blender", {particle_count, 1});
@@ -290,6 +292,7 @@ int run_benchmark(int argc, char** argv) {
     filters::PathlineSummary csv_summary;
     CountingSink counted;
     Samples t_csv;
+    Samples t_vtp;
     Samples t_count;
     Samples t_traj;
     store::Trajectories trajectories;
@@ -301,6 +304,12 @@ int run_benchmark(int argc, char** argv) {
         }
         const auto a = watch.elapsed();
         watch = Stopwatch{};
+        {
+            filters::VtpPathlineSink sink(vtp);
+            (void)filters::extract_pathlines(st, request, sink);
+        }
+        const auto v = watch.elapsed();
+        watch = Stopwatch{};
         counted = CountingSink{};
         filters::extract_pathlines(st, request, counted);
         const auto b = watch.elapsed();
@@ -310,6 +319,7 @@ int run_benchmark(int argc, char** argv) {
         const auto d = watch.elapsed();
         if (r > 0) {
             t_csv.add(a);
+            t_vtp.add(v);
             t_count.add(b);
             t_traj.add(d);
         }
@@ -368,6 +378,8 @@ int run_benchmark(int argc, char** argv) {
     };
     row("store: extract_pathlines(all) into CsvPathlineSink", t_csv.median_times(),
         csv_summary.lines, csv_summary.samples);
+    row("store: extract_pathlines(all) into VtpPathlineSink (ParaView's file, flushed)",
+        t_vtp.median_times(), csv_summary.lines, csv_summary.samples);
     row("store: extract_pathlines(all) into a sink that only counts", t_count.median_times(),
         counted.lines, counted.points);
     row("store: particle_ids + read_trajectories (all attributes) alone", t_traj.median_times(),

@@ -13,7 +13,11 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 namespace granary::render {
@@ -21,10 +25,39 @@ namespace granary::render {
 using embree::RayResult;
 using embree::Tracer;
 
+namespace {
+
+// Embree's allocations and frees as it reports them (from any of its threads).
+struct MemoryCounter {
+    std::atomic<std::int64_t> current{0};
+    std::atomic<std::int64_t> peak{0};
+
+    static bool monitor(void* self, ssize_t bytes, bool /*post*/) {
+        auto& c = *static_cast<MemoryCounter*>(self);
+        const std::int64_t now = c.current.fetch_add(bytes) + bytes;
+        std::int64_t seen = c.peak.load();
+        while (now > seen && !c.peak.compare_exchange_weak(seen, now)) {
+        }
+        return true;  // never refuse an allocation
+    }
+    void restart_peak() { peak.store(current.load()); }
+};
+
+std::size_t bytes_of(const std::atomic<std::int64_t>& v) {
+    return static_cast<std::size_t>(std::max<std::int64_t>(0, v.load()));
+}
+
+}  // namespace
+
 struct EmbreeRenderer::Impl {
+    // Before the device, which reports frees to it until it is released.
+    MemoryCounter memory;
     embree::Device device;
     std::unique_ptr<embree::EmbreeScene> scene;
     float diagonal = 0.0f;
+    double build_seconds = 0.0;
+
+    Impl() { rtcSetDeviceMemoryMonitorFunction(device.get(), &MemoryCounter::monitor, &memory); }
 };
 
 namespace {
@@ -222,8 +255,20 @@ Capabilities EmbreeRenderer::capabilities() const {
 void EmbreeRenderer::set_scene(const Scene& scene) {
     scene.validate();
     impl_->scene.reset();  // free the old hierarchy before building the new one
+    impl_->memory.restart_peak();
+    const auto start = std::chrono::steady_clock::now();
     impl_->scene = std::make_unique<embree::EmbreeScene>(impl_->device, scene);
+    impl_->build_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     impl_->diagonal = scene.bounds().diagonal();
+}
+
+EmbreeStats EmbreeRenderer::stats() const {
+    EmbreeStats s;
+    s.embree_bytes = bytes_of(impl_->memory.current);
+    s.embree_peak_bytes = bytes_of(impl_->memory.peak);
+    s.build_seconds = impl_->build_seconds;
+    return s;
 }
 
 void EmbreeRenderer::render(const Camera& camera, const RenderSettings& settings,

@@ -3,6 +3,9 @@
 #include <fmt/format.h>
 #include <lz4.h>
 #include <xxhash.h>
+#if defined(__x86_64__)
+#include <xxh_x86dispatch.h>
+#endif
 #include <zstd.h>
 
 #include <algorithm>
@@ -538,7 +541,13 @@ void decode_block_rows(Codec codec, std::span<const std::byte> stored, std::span
 }
 
 std::uint64_t checksum(std::span<const std::byte> bytes) {
+#if defined(__x86_64__)
+    // The same hash through libxxhash's run-time choice of AVX2/AVX-512 code: 2-3x the speed of
+    // the SSE2 baseline, and every block a read touches is hashed.
+    return XXH3_64bits_dispatch(bytes.data(), bytes.size());
+#else
     return XXH3_64bits(bytes.data(), bytes.size());
+#endif
 }
 
 }  // namespace granary::store

@@ -389,6 +389,7 @@ ChunkReader::ChunkReader(std::filesystem::path path, const ChunkSeal& seal)
             }
         }
     }
+    verified_ = std::make_unique<std::atomic<bool>[]>(entries_.size());
     void* map = ::mmap(nullptr, size_, PROT_READ, MAP_SHARED, fd, 0);
     if (map == MAP_FAILED) {
         throw IoError(fmt::format("cannot map chunk '{}': {}", path_.string(), os_error()));
@@ -431,13 +432,22 @@ std::string describe(const BlockEntry& entry) {
 }  // namespace
 
 std::span<const std::byte> ChunkReader::stored_bytes(const BlockEntry& entry) const {
+    const auto at = static_cast<std::size_t>(&entry - entries_.data());
+    if (&entry < entries_.data() || at >= entries_.size()) {
+        throw ValueError(
+            fmt::format("{} is not an entry of '{}'", describe(entry), path_.string()));
+    }
     // parse_directory checked that every block lies before the directory.
     const std::span<const std::byte> stored(map_ + entry.offset, entry.stored_size);
+    if (verified_[at].load(std::memory_order_acquire)) {
+        return stored;
+    }
     if (checksum(stored) != entry.hash) {
         throw FormatError(
             path_.string(), std::nullopt, entry.offset,
             fmt::format("{} fails its checksum: the file is damaged", describe(entry)));
     }
+    verified_[at].store(true, std::memory_order_release);
     return stored;
 }
 

@@ -4,6 +4,7 @@
 // place when complete; read block by block, each checked against its checksum before it is
 // decoded (docs/store-format.md §Chunk files).
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -134,7 +135,11 @@ class ChunkReader {
         return v;
     }
 
-    /// The block's stored bytes, checked against its checksum (FormatError otherwise).
+    /// The block's stored bytes, checked against its checksum (FormatError otherwise) the first
+    /// time this reader gives them out; later calls trust the check, as a file system verifies
+    /// data on its way from the disk and not on every cache hit. Chunk files are never written
+    /// in place, and verify_store opens readers of its own, so it hashes every block again.
+    /// `entry` must be one of entries().
     [[nodiscard]] std::span<const std::byte> stored_bytes(const BlockEntry& entry) const;
 
   private:
@@ -142,6 +147,8 @@ class ChunkReader {
     std::uint64_t size_ = 0;
     const std::byte* map_ = nullptr;
     std::vector<BlockEntry> entries_;  // sorted by key
+    // Per entry: its checksum matched (set once, read by any thread).
+    std::unique_ptr<std::atomic<bool>[]> verified_;
     // Column blocks by (name, step, brick), the lookups of every step load: a table instead of
     // a binary search with string comparisons.
     std::vector<std::string> column_names_;

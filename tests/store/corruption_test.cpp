@@ -202,6 +202,29 @@ TEST(StoreCorruption, AFlippedColumnByteNamesChunkStepAndColumnAndSparesEveryOth
     EXPECT_EQ(report.steps_intact, static_cast<std::size_t>(kSteps - 1));
 }
 
+// A block is hashed the first time an open store reads it (as a file system verifies data on
+// its way from the disk); damage done afterwards, while the store is open, is found by
+// verify_store, which hashes every block again, and by the next Store::open.
+TEST(StoreCorruption, DamageAfterABlockWasReadIsFoundByVerifyAndByTheNextOpen) {
+    const auto sample = convert_sample();
+    const auto store = Store::open(sample.store);
+    (void)store.read_step(3);  // hashes the blocks of step 3
+    const auto& info = store.manifest().chunks.at(1);
+    {
+        const ChunkReader r(sample.store / info.file, info.seal);
+        const auto* e = r.find({BlockKind::column, 1, 1, "velocity"});
+        ASSERT_NE(e, nullptr);
+        flip_byte(sample.store / info.file, e->offset + e->stored_size / 2);
+    }
+    const auto report = verify_store(store);
+    ASSERT_EQ(report.problems.size(), 1u);
+    EXPECT_EQ(report.problems[0].block, "column 'velocity' brick 1");
+    const auto fresh = Store::open(sample.store);
+    const auto message = thrown<FormatError>([&] { (void)fresh.read_step(3); });
+    EXPECT_THAT(message, HasSubstr("column block 'velocity'"));
+    EXPECT_THAT(message, HasSubstr("checksum"));
+}
+
 TEST(StoreCorruption, ATruncatedChunkIsNamedWithTheSizeTheManifestLists) {
     const auto sample = convert_sample();
     const auto run = ensight::EnsightRun::open(sample.case_file);

@@ -150,6 +150,25 @@ TEST(BlockCodec, APrefixDecodesToTheFirstValuesOfTheBlockWithEveryCodec) {
                 << codec_name(c.expected) << ", " << rows << " rows";
         }
     }
+    // Chosen rows only: every codec writes those tuples where they belong.
+    for (const auto& c : cases) {
+        const auto raw = std::as_bytes(std::span<const float>(*c.values));
+        const auto encoded = encode_block(raw, 4, c.preferred, 1, c.components);
+        const std::vector<std::uint32_t> rows = {0, 3, 1999, 2000, 2099, 2100, 4095};
+        std::vector<float> out(c.values->size(), -1.0f);
+        decode_block_rows(encoded.codec, encoded.bytes,
+                          std::as_writable_bytes(std::span<float>(out)), raw.size(), 4,
+                          c.components, rows);
+        for (const auto r : rows) {
+            for (std::size_t k = 0; k < c.components; ++k) {
+                EXPECT_EQ(out[r * c.components + k], (*c.values)[r * c.components + k])
+                    << codec_name(c.expected) << ", row " << r;
+            }
+        }
+        if (c.expected == Codec::raw || c.expected == Codec::runs) {
+            EXPECT_EQ(out[c.components], -1.0f) << "row 1 was not asked for";
+        }
+    }
     std::vector<float> out(5);  // not whole tuples of 3
     EXPECT_THROW(decode_block_prefix(Codec::raw, std::as_bytes(std::span<const float>(lattice)),
                                      std::as_writable_bytes(std::span<float>(out)),

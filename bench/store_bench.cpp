@@ -681,6 +681,18 @@ void section_read(const Settings& s) {
     };
     const auto t_seq = interleaved({sequence}, s.slow_reps)[0];
     const auto t_seq_into = interleaved({sequence_into}, s.slow_reps)[0];
+    // The same on a store just opened (the files in the page cache; no block hashed yet).
+    auto sequence_into_fresh = [&] {
+        const auto fresh = store::Store::open(run.store);
+        store::ParticleStep q;
+        const Stopwatch watch;
+        for (std::size_t step = 0; step < S; ++step) {
+            fresh.read_step_into(step, {}, std::nullopt, q);
+            benchmark::DoNotOptimize(q.position.data());
+        }
+        return watch.elapsed() / static_cast<double>(S);
+    };
+    const auto t_seq_fresh = interleaved({sequence_into_fresh}, s.slow_reps)[0];
     const auto t_first_into = interleaved({raw_read, first_of_chunk_into}, s.reps)[1];
     const auto t_raw2 = interleaved({raw_read, raw_read_two_threads}, s.reps)[1];
     std::printf("\n### Loading one step: %s particles, all %zu attributes, %.1f MB decoded\n\n",
@@ -710,6 +722,9 @@ void section_read(const Settings& s) {
     row(what, t_seq, true);
     std::snprintf(what, sizeof what, "read_step_into of steps 0..%zu in order, per step", S - 1);
     row(what, t_seq_into, true);
+    std::snprintf(what, sizeof what,
+                  "the same, first pass after Store::open (every block hashed), per step");
+    row(what, t_seq_fresh, true);
     std::printf("\nMedians of %d (the sequence: of %d).\n", s.reps, s.slow_reps);
     fs::remove_all(raw_dir);
 }
@@ -793,6 +808,7 @@ void section_trajectories(const Settings& s) {
             // same particle-major layout.
             store::Trajectories picked;
             store::ParticleStep p;
+            const store::Store* from = &st;  // the store read; a fresh one for "first" rows
             auto read_and_pick = [&] {
                 const Stopwatch watch;
                 std::vector<std::int32_t> slot(max_id + 1, -1);
@@ -809,7 +825,7 @@ void section_trajectories(const Settings& s) {
                     picked.attributes[a].assign(P * S * comps[a], 0.0f);
                 }
                 for (std::size_t step = 0; step < S; ++step) {
-                    st.read_step_into(step, attributes, std::nullopt, p);
+                    from->read_step_into(step, attributes, std::nullopt, p);
                     for (std::size_t i = 0; i < p.count(); ++i) {
                         const auto id = p.ids[i];
                         if (id > max_id || slot[id] < 0) {
@@ -829,9 +845,26 @@ void section_trajectories(const Settings& s) {
             store::Trajectories got;
             auto trajectories = [&] {
                 const Stopwatch watch;
-                got = st.read_trajectories(*ids, 0, S - 1, attributes);
+                got = from->read_trajectories(*ids, 0, S - 1, attributes);
                 return watch.elapsed();
             };
+            // The first query after Store::open (the files in the page cache, the store's own
+            // state fresh: no block hashed yet, no page of the chunks mapped), as a command line
+            // run pays it; medians of 3, each side on a store of its own.
+            auto first_after_open = [&](const std::function<Times()>& body) {
+                std::vector<Times> t;
+                for (int r = 0; r < 3; ++r) {
+                    const auto fresh = store::Store::open(run.store);
+                    from = &fresh;
+                    t.push_back(body());
+                    from = &st;
+                }
+                std::sort(t.begin(), t.end(),
+                          [](const Times& a, const Times& b) { return a.wall < b.wall; });
+                return t[1];
+            };
+            const auto t_traj_first = first_after_open(trajectories);
+            const auto t_base_first = first_after_open(read_and_pick);
             trajectories();  // warm
             const auto t_traj = interleaved({trajectories}, s.reps)[0];
             const auto t_base = interleaved({read_and_pick}, s.slow_reps)[0];
@@ -847,6 +880,14 @@ void section_trajectories(const Settings& s) {
                         all_attributes ? "all (position + 4)" : "position", bricks, total_bricks,
                         ms(t_traj.wall).c_str(), ms(t_traj.cpu).c_str(), ms(t_base.wall).c_str(),
                         ms(t_base.cpu).c_str(), speedup, speedup >= 20.0 ? "met" : "not met");
+            const double first_speedup = t_base_first.wall / t_traj_first.wall;
+            std::printf(
+                "| %s, first query after Store::open | %s | | %s (%s) | %s (%s) | %.1fx | %s |\n",
+                ids == &random_ids ? "(a) random, seeded" : "(b) nearest to a point",
+                all_attributes ? "all (position + 4)" : "position", ms(t_traj_first.wall).c_str(),
+                ms(t_traj_first.cpu).c_str(), ms(t_base_first.wall).c_str(),
+                ms(t_base_first.cpu).c_str(), first_speedup,
+                first_speedup >= 20.0 ? "met" : "not met");
         }
     }
     std::printf(

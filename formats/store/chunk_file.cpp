@@ -319,9 +319,15 @@ ChunkReader::ChunkReader(std::filesystem::path path, const ChunkSeal& seal)
     if (fd < 0) {
         throw IoError(fmt::format("cannot open chunk '{}': {}", path_.string(), os_error()));
     }
+    // Kept open for whole-block reads; closed here if the constructor throws.
     struct Closer {
         int fd;
-        ~Closer() { ::close(fd); }
+        bool keep = false;
+        ~Closer() {
+            if (!keep) {
+                ::close(fd);
+            }
+        }
     } closer{fd};
     struct stat st {};
     if (::fstat(fd, &st) != 0) {
@@ -395,11 +401,16 @@ ChunkReader::ChunkReader(std::filesystem::path path, const ChunkSeal& seal)
         throw IoError(fmt::format("cannot map chunk '{}': {}", path_.string(), os_error()));
     }
     map_ = static_cast<const std::byte*>(map);
+    fd_ = fd;
+    closer.keep = true;
 }
 
 ChunkReader::~ChunkReader() {
     if (map_ != nullptr) {
         ::munmap(const_cast<std::byte*>(map_), size_);
+    }
+    if (fd_ >= 0) {
+        ::close(fd_);
     }
 }
 
@@ -431,12 +442,17 @@ std::string describe(const BlockEntry& entry) {
 
 }  // namespace
 
-std::span<const std::byte> ChunkReader::stored_bytes(const BlockEntry& entry) const {
+std::size_t ChunkReader::entry_index(const BlockEntry& entry) const {
     const auto at = static_cast<std::size_t>(&entry - entries_.data());
     if (&entry < entries_.data() || at >= entries_.size()) {
         throw ValueError(
             fmt::format("{} is not an entry of '{}'", describe(entry), path_.string()));
     }
+    return at;
+}
+
+std::span<const std::byte> ChunkReader::stored_bytes(const BlockEntry& entry) const {
+    const auto at = entry_index(entry);
     // parse_directory checked that every block lies before the directory.
     const std::span<const std::byte> stored(map_ + entry.offset, entry.stored_size);
     if (verified_[at].load(std::memory_order_acquire)) {
@@ -456,7 +472,34 @@ void ChunkReader::read(const BlockEntry& entry, std::span<std::byte> out) const 
         throw ValueError(fmt::format("block '{}' holds {} bytes, {} asked for", entry.key.name,
                                      entry.raw_size, out.size()));
     }
-    const auto stored = stored_bytes(entry);
+    // A whole block is read with pread, not through the mapping: the kernel's copy runs at
+    // memory speed where the first touch of mapped pages costs a page fault each (about 2 GB/s
+    // in the virtual machine we measured on). A raw block lands in `out` directly.
+    const auto at = entry_index(entry);
+    thread_local std::vector<std::byte> buffer;
+    std::span<std::byte> stored = out;
+    if (entry.codec != Codec::raw) {
+        if (buffer.size() < entry.stored_size) {
+            buffer.resize(entry.stored_size);
+        }
+        stored = std::span(buffer).first(entry.stored_size);
+    } else if (entry.stored_size != out.size()) {
+        throw FormatError(path_.string(), std::nullopt, entry.offset,
+                          fmt::format("{}: a raw block of {} bytes, expected {}", describe(entry),
+                                      entry.stored_size, out.size()));
+    }
+    read_all(fd_, stored.data(), stored.size(), entry.offset, path_);
+    if (!verified_[at].load(std::memory_order_acquire)) {
+        if (checksum(stored) != entry.hash) {
+            throw FormatError(
+                path_.string(), std::nullopt, entry.offset,
+                fmt::format("{} fails its checksum: the file is damaged", describe(entry)));
+        }
+        verified_[at].store(true, std::memory_order_release);
+    }
+    if (entry.codec == Codec::raw) {
+        return;
+    }
     try {
         decode_block(entry.codec, stored, out, value_size(entry.type), entry.components);
     } catch (const ValueError& e) {

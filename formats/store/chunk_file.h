@@ -104,9 +104,10 @@ class ChunkWriter {
     bool finished_ = false;
 };
 
-/// Reads blocks of one chunk file, mapped into memory once it has passed its checks: a block is
-/// checked and decoded straight from the mapping, with no read call or copy per block. Chunk
-/// files are never rewritten in place (appends add new files), so the mapping stays valid.
+/// Reads blocks of one chunk file: whole blocks with pread (straight into the caller's array when
+/// raw), parts of blocks (trajectory rows, ID lookups) from the file mapped into memory once it
+/// has passed its checks. Chunk files are never rewritten in place (appends add new files), so
+/// the mapping stays valid.
 class ChunkReader {
   public:
     /// Opens `path` and checks its header and directory against `seal` (from the manifest):
@@ -143,7 +144,10 @@ class ChunkReader {
     [[nodiscard]] std::span<const std::byte> stored_bytes(const BlockEntry& entry) const;
 
   private:
+    [[nodiscard]] std::size_t entry_index(const BlockEntry& entry) const;
+
     std::filesystem::path path_;
+    int fd_ = -1;
     std::uint64_t size_ = 0;
     const std::byte* map_ = nullptr;
     std::vector<BlockEntry> entries_;  // sorted by key

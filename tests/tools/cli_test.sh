@@ -132,6 +132,8 @@ check render-same-view 0 "" -- "$granary" compare r1.exr r2.exr
 check render-sequence 0 "3 frames" -- "$granary" render conv.granary --steps 1:3 --width 64 \
     --height 48 --opacity-by velocity -o seq.png
 expect render-sequence-frames test -s seq_0001.png -a -s seq_0003.png
+check render-type 0 "1 frame" -- "$granary" render conv.granary --color-by type --width 32 \
+    --height 24 -o type.png
 check render-bad-attribute 2 "no attribute 'speed'" -- "$granary" render conv.granary \
     --color-by speed -o x.png
 check render-bad-backend 2 "unknown backend 'embre'" -- "$granary" render conv.granary \

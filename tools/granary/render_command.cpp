@@ -125,6 +125,16 @@ int run_render(const RenderRequest& r) {
             q.color_by = "velocity";
         }
     }
+    // "type" names the particle type whatever the exporter called it.
+    if (q.color_by == "type") {
+        const auto names = store.attribute_names({});
+        for (const char* alias : {"type", "material", "particle_type", "species"}) {
+            if (std::find(names.begin(), names.end(), alias) != names.end()) {
+                q.color_by = alias;
+                break;
+            }
+        }
+    }
     q.colormap = r.colormap;
     q.opacity_by = r.opacity_by;
     std::tie(q.opacity_lo, q.opacity_hi) = parse_pair(r.opacity, "--opacity");
@@ -268,8 +278,8 @@ Action setup_render(CLI::App& app) {
     app.add_option("--camera", r->camera, "Camera file (schemas/camera.schema.json)");
     app.add_option("--save-camera", r->save_camera, "Write the camera used to this file");
     app.add_option("--color-by", r->color_by,
-                   "Attribute that colours the particles (a vector by its length; default: "
-                   "velocity when the store has it)");
+                   "Attribute that colours the particles (a vector by its length; 'type' finds "
+                   "type/material; default: velocity when the store has it)");
     app.add_option("--colormap", r->colormap, "viridis, plasma, coolwarm, turbo or greyscale");
     app.add_option("--range", r->range,
                    "Colour range LOW:HIGH (default: the range over the rendered steps)");

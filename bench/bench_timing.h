@@ -1,10 +1,13 @@
 #pragma once
-// Timing shared by the store benchmarks: wall and CPU time of one measurement, and medians.
+// Timing shared by the benchmarks: wall and CPU time of one measurement, medians, and
+// interleaved repetitions.
 
 #include <time.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cstddef>
+#include <functional>
 #include <vector>
 
 namespace granary::bench {
@@ -39,5 +42,28 @@ struct Stopwatch {
     double cpu = cpu_seconds();
     [[nodiscard]] Times elapsed() const { return {seconds_since(wall), cpu_seconds() - cpu}; }
 };
+
+/// Runs the measurements `reps` rounds, each round starting at a different one so that none
+/// always follows the same other, and returns the median wall and CPU time of each. Each
+/// function returns the times it measured (set-up outside its timed part is not counted).
+inline std::vector<Times> interleaved(const std::vector<std::function<Times()>>& fns, int reps) {
+    const std::size_t n = fns.size();
+    std::vector<std::vector<double>> wall(n);
+    std::vector<std::vector<double>> cpu(n);
+    for (int r = 0; r < reps; ++r) {
+        for (std::size_t k = 0; k < n; ++k) {
+            const std::size_t i = (k + static_cast<std::size_t>(r)) % n;
+            const Times t = fns[i]();
+            wall[i].push_back(t.wall);
+            cpu[i].push_back(t.cpu);
+        }
+    }
+    std::vector<Times> out;
+    out.reserve(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        out.push_back({median(wall[i]), median(cpu[i])});
+    }
+    return out;
+}
 
 }  // namespace granary::bench

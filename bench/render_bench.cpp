@@ -147,29 +147,6 @@ std::string today() {
     return b;
 }
 
-// ---- timing ----------------------------------------------------------------------------------
-
-// Runs the measurements `reps` rounds, each round starting at a different one so that none always
-// follows the same other, and returns the median wall and CPU time of each.
-std::vector<Times> interleaved(const std::vector<std::function<Times()>>& fns, int reps) {
-    const std::size_t n = fns.size();
-    std::vector<std::vector<double>> wall(n);
-    std::vector<std::vector<double>> cpu(n);
-    for (int r = 0; r < reps; ++r) {
-        for (std::size_t k = 0; k < n; ++k) {
-            const std::size_t i = (k + static_cast<std::size_t>(r)) % n;
-            const Times t = fns[i]();
-            wall[i].push_back(t.wall);
-            cpu[i].push_back(t.cpu);
-        }
-    }
-    std::vector<Times> out;
-    for (std::size_t i = 0; i < n; ++i) {
-        out.push_back({median(wall[i]), median(cpu[i])});
-    }
-    return out;
-}
-
 // ---- the particles ---------------------------------------------------------------------------
 
 // N spheres with uniform random centres in kBox and radii uniform in [kRadiusLo, 1] x r0, r0

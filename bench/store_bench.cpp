@@ -72,29 +72,6 @@ Times operator/(Times t, double d) {
     return {t.wall / d, t.cpu / d};
 }
 
-// Each function returns the times it measured (set-up it does outside its timed part is not
-// counted). Runs them `reps` rounds, each round starting at a different one so that no
-// measurement always follows the same other, and returns the medians of each.
-std::vector<Times> interleaved(const std::vector<std::function<Times()>>& fns, int reps) {
-    const std::size_t n = fns.size();
-    std::vector<std::vector<double>> wall(n);
-    std::vector<std::vector<double>> cpu(n);
-    for (int r = 0; r < reps; ++r) {
-        for (std::size_t k = 0; k < n; ++k) {
-            const std::size_t i = (k + static_cast<std::size_t>(r)) % n;
-            const auto t = fns[i]();
-            wall[i].push_back(t.wall);
-            cpu[i].push_back(t.cpu);
-        }
-    }
-    std::vector<Times> out;
-    out.reserve(n);
-    for (std::size_t i = 0; i < n; ++i) {
-        out.push_back({median(wall[i]), median(cpu[i])});
-    }
-    return out;
-}
-
 std::uint64_t folder_bytes(const fs::path& dir) {
     std::uint64_t total = 0;
     for (const auto& e : fs::recursive_directory_iterator(dir)) {

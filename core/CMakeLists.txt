@@ -4,6 +4,7 @@ add_library(granary_core
     progress.cpp
     atomic_directory.cpp
     staged_file.cpp
+    edit_distance.cpp
 )
 add_library(granary::core ALIAS granary_core)
 target_include_directories(granary_core PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1,7 +1,8 @@
 #include "tools/granary/command_table.h"
 
+#include "core/edit_distance.h"
+
 #include <algorithm>
-#include <numeric>
 #include <string>
 
 namespace granary::cli {
@@ -25,34 +26,12 @@ const std::vector<Command>& commands() {
     return table;
 }
 
-namespace {
-std::size_t edit_distance(std::string_view a, std::string_view b) {
-    std::vector<std::size_t> row(b.size() + 1);
-    std::iota(row.begin(), row.end(), std::size_t{0});
-    for (std::size_t i = 1; i <= a.size(); ++i) {
-        std::size_t diagonal = row[0];
-        row[0] = i;
-        for (std::size_t j = 1; j <= b.size(); ++j) {
-            const std::size_t up = row[j];
-            row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1])});
-            diagonal = up;
-        }
-    }
-    return row[b.size()];
-}
-}  // namespace
-
 std::string_view closest_command(std::string_view word) {
-    std::string_view best;
-    std::size_t best_distance = 3;  // more than two edits away is not a typo
+    std::vector<std::string_view> names;
     for (const auto& c : commands()) {
-        const auto d = edit_distance(word, c.name);
-        if (d < best_distance) {
-            best = c.name;
-            best_distance = d;
-        }
+        names.push_back(c.name);
     }
-    return best;
+    return closest_name(word, names);
 }
 
 }  // namespace granary::cli

@@ -51,8 +51,7 @@ class Renderer {
     /// may share its arrays instead of copying them. Throws ValueError on an invalid scene.
     virtual void set_scene(const Scene& scene) = 0;
     /// Renders the scene given to set_scene from `camera` (used as given: callers fit it).
-    virtual void render(const Camera& camera, const RenderSettings& settings,
-                        Framebuffer& out) = 0;
+    virtual void render(const Camera& camera, const RenderSettings& settings, Framebuffer& out) = 0;
 };
 
 }  // namespace granary::render

@@ -32,16 +32,16 @@ struct OpacityMapping {
 
 /// How an element is coloured: one colour, a per-item colour, or a per-item scalar.
 struct Coloring {
-    glm::vec3 color{0.8f, 0.8f, 0.8f};      // linear RGB, used when both arrays are empty
-    std::vector<glm::vec3> colors;          // linear RGB per item, else empty
-    std::vector<float> scalar;              // per item, else empty; mapped by `mapping`
+    glm::vec3 color{0.8f, 0.8f, 0.8f};  // linear RGB, used when both arrays are empty
+    std::vector<glm::vec3> colors;      // linear RGB per item, else empty
+    std::vector<float> scalar;          // per item, else empty; mapped by `mapping`
     ColorMapping mapping;
 };
 
 /// How opaque an element is: one opacity, or a per-item scalar through an opacity ramp.
 struct Opacity {
-    float opacity = 1.0f;          // used when scalar is empty
-    std::vector<float> scalar;     // per item, else empty
+    float opacity = 1.0f;       // used when scalar is empty
+    std::vector<float> scalar;  // per item, else empty
     OpacityMapping mapping;
 };
 

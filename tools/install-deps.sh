@@ -6,6 +6,7 @@ set -euo pipefail
 packages=(
     build-essential cmake ninja-build pkg-config git
     libvtk9-dev libopenvdb-dev libboost-iostreams-dev libcgal-dev libopenexr-dev libembree-dev
+    libpng-dev
     libglm-dev libtbb-dev libcli11-dev nlohmann-json3-dev libfmt-dev libspdlog-dev
     libzstd-dev liblz4-dev libxxhash-dev libfast-float-dev
     libgtest-dev libgmock-dev libbenchmark-dev

@@ -32,6 +32,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/bench_report.h"
 #include "bench/bench_timing.h"
 #include "converters/ensight_to_store.h"
 #include "filters/pathlines/csv_sink.h"
@@ -90,16 +91,6 @@ struct Samples {
     }
     [[nodiscard]] Times median_times() const { return {median(wall), median(cpu)}; }
 };
-
-std::uint64_t folder_bytes(const fs::path& dir) {
-    std::uint64_t total = 0;
-    for (const auto& e : fs::recursive_directory_iterator(dir)) {
-        if (e.is_regular_file()) {
-            total += e.file_size();
-        }
-    }
-    return total;
-}
 
 class CountingSink final : public filters::PathlineSink {
   public:

@@ -40,6 +40,7 @@
 #include "backends/embree/embree_renderer.h"
 #include "backends/framebuffer.h"
 #include "backends/scene.h"
+#include "bench/bench_report.h"
 #include "bench/bench_timing.h"
 
 using namespace granary;
@@ -68,18 +69,6 @@ constexpr int kGlyphTheta = 8;
 constexpr int kGlyphPhi = 8;
 
 // ---- output helpers --------------------------------------------------------------------------
-
-std::string with_commas(std::uint64_t v) {
-    const std::string digits = std::to_string(v);
-    std::string s;
-    for (std::size_t i = 0; i < digits.size(); ++i) {
-        if (i > 0 && (digits.size() - i) % 3 == 0) {
-            s += ',';
-        }
-        s += digits[i];
-    }
-    return s;
-}
 
 std::string fmt_s(double seconds) {
     char b[32];

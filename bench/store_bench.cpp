@@ -41,6 +41,7 @@
 #include <thread>
 #include <vector>
 
+#include "bench/bench_report.h"
 #include "bench/bench_timing.h"
 #include "converters/ensight_to_store.h"
 #include "formats/ensight/ensight_run.h"
@@ -72,16 +73,6 @@ Times operator/(Times t, double d) {
     return {t.wall / d, t.cpu / d};
 }
 
-std::uint64_t folder_bytes(const fs::path& dir) {
-    std::uint64_t total = 0;
-    for (const auto& e : fs::recursive_directory_iterator(dir)) {
-        if (e.is_regular_file()) {
-            total += e.file_size();
-        }
-    }
-    return total;
-}
-
 double mb(std::uint64_t bytes) {
     return static_cast<double>(bytes) / 1e6;
 }
@@ -90,18 +81,6 @@ std::string ms(double seconds) {
     char b[32];
     std::snprintf(b, sizeof b, seconds < 0.1 ? "%.2f ms" : "%.1f ms", seconds * 1e3);
     return b;
-}
-
-std::string with_commas(std::uint64_t v) {
-    const std::string digits = std::to_string(v);
-    std::string s;
-    for (std::size_t i = 0; i < digits.size(); ++i) {
-        if (i > 0 && (digits.size() - i) % 3 == 0) {
-            s += ',';
-        }
-        s += digits[i];
-    }
-    return s;
 }
 
 // Copies of a case side by side along x, each with its IDs offset: the ribbon blender holds at

@@ -1,8 +1,9 @@
 #pragma once
-// Small helpers shared by the benchmarks' reports: numbers with thousands separators and the
-// bytes a folder holds.
+// Small helpers shared by the benchmarks' reports: numbers with thousands separators, the
+// bytes a folder holds, the machine's load.
 
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <string>
 
@@ -30,6 +31,19 @@ inline std::uint64_t folder_bytes(const std::filesystem::path& dir) {
         }
     }
     return total;
+}
+
+/// The 1-minute load average (-1 when unknown): other processes on the machine disturb timings.
+inline double load_average() {
+    std::FILE* f = std::fopen("/proc/loadavg", "r");
+    double load = -1.0;
+    if (f != nullptr) {
+        if (std::fscanf(f, "%lf", &load) != 1) {
+            load = -1.0;
+        }
+        std::fclose(f);
+    }
+    return load;
 }
 
 }  // namespace granary::bench

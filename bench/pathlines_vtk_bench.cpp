@@ -196,19 +196,6 @@ std::size_t compare(vtkPolyData* lines, const store::Trajectories& t) {
     return mismatches;
 }
 
-// The 1-minute load average: other processes on the machine disturb the timings.
-double load_average() {
-    std::FILE* f = std::fopen("/proc/loadavg", "r");
-    double load = -1.0;
-    if (f != nullptr) {
-        if (std::fscanf(f, "%lf", &load) != 1) {
-            load = -1.0;
-        }
-        std::fclose(f);
-    }
-    return load;
-}
-
 std::string fmt_seconds(double s) {
     char b[32];
     std::snprintf(b, sizeof b, s < 1.0 ? "%.1f ms" : "%.2f s", s < 1.0 ? s * 1e3 : s);

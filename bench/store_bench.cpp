@@ -901,18 +901,10 @@ void section_size(const Settings& s) {
         big.ensight_dir, big.store, false);
 }
 
-// The 1-minute load average: other processes on the machine disturb the timings.
-std::string load_average() {
-    std::FILE* f = std::fopen("/proc/loadavg", "r");
-    double load = -1.0;
-    if (f != nullptr) {
-        if (std::fscanf(f, "%lf", &load) != 1) {
-            load = -1.0;
-        }
-        std::fclose(f);
-    }
+// The load average as text for the report.
+std::string load_text() {
     char b[32];
-    std::snprintf(b, sizeof b, "%.2f", load);
+    std::snprintf(b, sizeof b, "%.2f", load_average());
     return b;
 }
 
@@ -962,7 +954,7 @@ int run_benchmarks(int argc, char** argv) {
     fs::create_directories(s.dir);
     const auto start = Clock::now();
     std::printf("store_bench: %u hardware threads, load average %s at the start\n",
-                std::thread::hardware_concurrency(), load_average().c_str());
+                std::thread::hardware_concurrency(), load_text().c_str());
     auto wanted = [&](const char* name) { return s.sections.empty() || s.sections.count(name); };
     if (wanted("convert")) {
         section_convert(s);
@@ -983,7 +975,7 @@ int run_benchmarks(int argc, char** argv) {
         fs::remove_all(s.dir);
     }
     std::printf("\nstore_bench: %.0f s in all, load average %s at the end\n", seconds_since(start),
-                load_average().c_str());
+                load_text().c_str());
     return 0;
 }
 

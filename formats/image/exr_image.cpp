@@ -125,6 +125,22 @@ void insert_slice(Imf::FrameBuffer& out, const char* name, Imf::PixelType type, 
     out.insert(name, Imf::Slice::Make(type, base, window, x_stride, x_stride * width));
 }
 
+// The file's channels laid over a framebuffer's arrays (interleaved RGBA, then one array per
+// channel), for writing and for reading alike.
+Imf::FrameBuffer framebuffer_slices(const float* rgba, const float* depth,
+                                    const std::uint32_t* object, const std::uint32_t* id_lo,
+                                    const std::uint32_t* id_hi, const Imath::Box2i& window) {
+    Imf::FrameBuffer slices;
+    for (int c = 0; c < 4; ++c) {
+        insert_slice(slices, kChannels[c].name, Imf::FLOAT, rgba + c, window, 4 * sizeof(float));
+    }
+    insert_slice(slices, "Z", Imf::FLOAT, depth, window, sizeof(float));
+    insert_slice(slices, "object", Imf::UINT, object, window, sizeof(std::uint32_t));
+    insert_slice(slices, "id.lo", Imf::UINT, id_lo, window, sizeof(std::uint32_t));
+    insert_slice(slices, "id.hi", Imf::UINT, id_hi, window, sizeof(std::uint32_t));
+    return slices;
+}
+
 }  // namespace
 
 void write_exr(const std::string& path, const render::Framebuffer& fb) {
@@ -147,16 +163,8 @@ void write_exr(const std::string& path, const render::Framebuffer& fb) {
         header.insert(kSceneDiagonal, Imf::FloatAttribute(fb.scene_diagonal));
 
         const Imath::Box2i window = header.dataWindow();
-        Imf::FrameBuffer slices;
-        const float* rgba = fb.rgba.data();
-        for (int c = 0; c < 4; ++c) {
-            insert_slice(slices, kChannels[c].name, Imf::FLOAT, rgba + c, window,
-                         4 * sizeof(float));
-        }
-        insert_slice(slices, "Z", Imf::FLOAT, fb.depth.data(), window, sizeof(float));
-        insert_slice(slices, "object", Imf::UINT, fb.object.data(), window, sizeof(std::uint32_t));
-        insert_slice(slices, "id.lo", Imf::UINT, id_lo.data(), window, sizeof(std::uint32_t));
-        insert_slice(slices, "id.hi", Imf::UINT, id_hi.data(), window, sizeof(std::uint32_t));
+        const auto slices = framebuffer_slices(fb.rgba.data(), fb.depth.data(), fb.object.data(),
+                                               id_lo.data(), id_hi.data(), window);
 
         // The file's line offset table is written when `file` closes.
         Imf::OutputFile file(stream, header);
@@ -197,16 +205,8 @@ render::Framebuffer read_exr(const std::string& path) {
         const auto n = fb.pixel_count();
         std::vector<std::uint32_t> id_lo(n);
         std::vector<std::uint32_t> id_hi(n);
-        Imf::FrameBuffer slices;
-        float* rgba = fb.rgba.data();
-        for (int c = 0; c < 4; ++c) {
-            insert_slice(slices, kChannels[c].name, Imf::FLOAT, rgba + c, window,
-                         4 * sizeof(float));
-        }
-        insert_slice(slices, "Z", Imf::FLOAT, fb.depth.data(), window, sizeof(float));
-        insert_slice(slices, "object", Imf::UINT, fb.object.data(), window, sizeof(std::uint32_t));
-        insert_slice(slices, "id.lo", Imf::UINT, id_lo.data(), window, sizeof(std::uint32_t));
-        insert_slice(slices, "id.hi", Imf::UINT, id_hi.data(), window, sizeof(std::uint32_t));
+        const auto slices = framebuffer_slices(fb.rgba.data(), fb.depth.data(), fb.object.data(),
+                                               id_lo.data(), id_hi.data(), window);
         file.setFrameBuffer(slices);
         file.readPixels(window.min.y, window.max.y);
         for (std::size_t i = 0; i < n; ++i) {

@@ -10,6 +10,7 @@ add_library(granary_store
     store_writer.cpp
     store_reader.cpp
     store_verify.cpp
+    track_frames.cpp
 )
 target_include_directories(granary_store PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(granary_store PUBLIC granary_core TBB::tbb

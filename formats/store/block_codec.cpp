@@ -12,6 +12,7 @@
 #include <array>
 #include <cstring>
 #include <limits>
+#include <new>
 
 #include "core/error.h"
 
@@ -548,6 +549,29 @@ std::uint64_t checksum(std::span<const std::byte> bytes) {
 #else
     return XXH3_64bits(bytes.data(), bytes.size());
 #endif
+}
+
+StreamingChecksum::StreamingChecksum() : state_(XXH3_createState()) {
+    if (state_ == nullptr) {
+        throw std::bad_alloc();
+    }
+    XXH3_64bits_reset(static_cast<XXH3_state_t*>(state_));
+}
+
+StreamingChecksum::~StreamingChecksum() {
+    XXH3_freeState(static_cast<XXH3_state_t*>(state_));
+}
+
+void StreamingChecksum::update(std::span<const std::byte> bytes) {
+#if defined(__x86_64__)
+    XXH3_64bits_update_dispatch(static_cast<XXH3_state_t*>(state_), bytes.data(), bytes.size());
+#else
+    XXH3_64bits_update(static_cast<XXH3_state_t*>(state_), bytes.data(), bytes.size());
+#endif
+}
+
+std::uint64_t StreamingChecksum::digest() const {
+    return XXH3_64bits_digest(static_cast<const XXH3_state_t*>(state_));
 }
 
 }  // namespace granary::store

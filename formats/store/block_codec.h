@@ -86,4 +86,18 @@ void decode_block_rows(Codec codec, std::span<const std::byte> stored, std::span
 /// XXH3 64-bit hash (seed 0) of `bytes`: the checksum of every block, directory and header.
 [[nodiscard]] std::uint64_t checksum(std::span<const std::byte> bytes);
 
+/// The checksum of bytes given in pieces: equal to checksum() of them all at once.
+class StreamingChecksum {
+  public:
+    StreamingChecksum();
+    ~StreamingChecksum();
+    StreamingChecksum(const StreamingChecksum&) = delete;
+    StreamingChecksum& operator=(const StreamingChecksum&) = delete;
+    void update(std::span<const std::byte> bytes);
+    [[nodiscard]] std::uint64_t digest() const;
+
+  private:
+    void* state_;  // XXH3_state_t, kept out of this header
+};
+
 }  // namespace granary::store

@@ -11,6 +11,7 @@
 
 #include "core/error.h"
 #include "formats/store/chunk_file.h"
+#include "formats/store/track_frames.h"
 
 namespace granary::store {
 namespace {
@@ -422,6 +423,14 @@ BuiltChunk write_chunk(const std::filesystem::path& file, const ChunkLayout& lay
                 break;
             }
         }
+    }
+    if (layout.tracks) {
+        TrackShape shape;
+        shape.steps = S;
+        for (const auto& a : layout.attributes) {
+            shape.components.push_back(static_cast<std::size_t>(a.components));
+        }
+        write_tracks(writer, shape, sorted_ids, steps, slot);
     }
     out.info.seal = writer.finish();
     return out;

@@ -16,6 +16,8 @@ struct ChunkLayout {
     std::vector<AttributeInfo> attributes;  ///< [0] is position
     std::vector<PartVariableInfo> part_variables;
     int zstd_level = 1;
+    /// Also write the particle-major copy for trajectories (track_frames.h).
+    bool tracks = false;
 };
 
 struct BuiltChunk {

@@ -117,7 +117,7 @@ std::array<std::byte, kChunkHeaderSize> encode_header(const ChunkHeader& h) {
 }
 
 bool known_kind(std::uint16_t k) {
-    return k >= 1 && k <= 12;
+    return k >= 1 && k <= 14;
 }
 
 }  // namespace
@@ -148,6 +148,10 @@ std::string_view block_kind_name(BlockKind kind) {
             return "id fences";
         case BlockKind::row_ids:
             return "row ids";
+        case BlockKind::track_fences:
+            return "track fences";
+        case BlockKind::tracks:
+            return "tracks";
     }
     return "unknown";
 }
@@ -161,9 +165,9 @@ ChunkHeader parse_header(std::span<const std::byte> bytes) {
         throw ValueError("no chunk magic number 'GRANCHNK' at the start: not a Granary chunk");
     }
     const auto version = get<std::uint32_t>(bytes, 8);
-    if (version != kChunkFormatVersion) {
-        throw ValueError(fmt::format("chunk format version {}, this reader reads version {}",
-                                     version, kChunkFormatVersion));
+    if (version < kOldestChunkFormatVersion || version > kChunkFormatVersion) {
+        throw ValueError(fmt::format("chunk format version {}, this reader reads versions {} to {}",
+                                     version, kOldestChunkFormatVersion, kChunkFormatVersion));
     }
     if (get<std::uint64_t>(bytes, 56) != checksum(bytes.first(56))) {
         throw ValueError("the header fails its checksum");
@@ -280,6 +284,36 @@ void ChunkWriter::add(BlockKey key, ValueType type, std::uint8_t components, std
     write_all(fd_, block.bytes.data(), block.bytes.size(), offset_, temporary_);
     offset_ += block.bytes.size();
     raw_bytes_ += raw_size;
+    entries_.push_back(std::move(e));
+}
+
+void ChunkWriter::add_streamed(
+    BlockKey key, ValueType type, std::uint8_t components, std::uint64_t size,
+    std::size_t piece_bytes, const std::function<void(std::uint64_t, std::span<std::byte>)>& fill) {
+    if (piece_bytes == 0) {
+        throw ValueError("add_streamed needs pieces of at least one byte");
+    }
+    BlockEntry e;
+    e.key = std::move(key);
+    e.codec = Codec::raw;
+    e.type = type;
+    e.components = components;
+    e.offset = offset_;
+    e.stored_size = size;
+    e.raw_size = size;
+    StreamingChecksum hash;
+    std::vector<std::byte> piece(static_cast<std::size_t>(std::min<std::uint64_t>(piece_bytes, size)));
+    for (std::uint64_t at = 0; at < size;) {
+        const auto n = static_cast<std::size_t>(std::min<std::uint64_t>(piece.size(), size - at));
+        const std::span<std::byte> part(piece.data(), n);
+        fill(at, part);
+        hash.update(part);
+        write_all(fd_, part.data(), n, offset_ + at, temporary_);
+        at += n;
+    }
+    e.hash = hash.digest();
+    offset_ += size;
+    raw_bytes_ += size;
     entries_.push_back(std::move(e));
 }
 
@@ -506,6 +540,17 @@ void ChunkReader::read(const BlockEntry& entry, std::span<std::byte> out) const 
         throw FormatError(path_.string(), std::nullopt, entry.offset,
                           fmt::format("{}: {}", describe(entry), e.what()));
     }
+}
+
+void ChunkReader::read_range(const BlockEntry& entry, std::uint64_t offset,
+                             std::span<std::byte> out) const {
+    (void)entry_index(entry);
+    if (offset > entry.stored_size || out.size() > entry.stored_size - offset) {
+        throw FormatError(path_.string(), std::nullopt, entry.offset,
+                          fmt::format("{}: bytes {} to {} asked for, it holds {}", describe(entry),
+                                      offset, offset + out.size(), entry.stored_size));
+    }
+    read_all(fd_, out.data(), out.size(), entry.offset + offset, path_);
 }
 
 void ChunkReader::read_prefix(const BlockEntry& entry, std::span<std::byte> out) const {

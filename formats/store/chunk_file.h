@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <span>
 #include <string>
@@ -18,7 +19,9 @@
 namespace granary::store {
 
 inline constexpr char kChunkMagic[8] = {'G', 'R', 'A', 'N', 'C', 'H', 'N', 'K'};
-inline constexpr std::uint32_t kChunkFormatVersion = 2;
+inline constexpr std::uint32_t kChunkFormatVersion = 3;
+/// Version 2 files (before tracks) read as they are.
+inline constexpr std::uint32_t kOldestChunkFormatVersion = 2;
 inline constexpr std::size_t kChunkHeaderSize = 64;
 
 /// What a block holds.
@@ -35,6 +38,8 @@ enum class BlockKind : std::uint16_t {
     part_elements = 10,       ///< topology: a part's element block (name: "<block>/<type>/<array>")
     id_fences = 11,           ///< chunk-wide: the first ID of each sorted_ids block (uint64)
     row_ids = 12,             ///< chunk-wide, per brick: the ID of each row (uint64)
+    track_fences = 13,        ///< chunk-wide: the first ID of each track frame (uint64)
+    tracks = 14,  ///< chunk-wide: particle-major frames with their own checksums (track_frames.h)
 };
 
 [[nodiscard]] std::string_view block_kind_name(BlockKind kind);
@@ -92,6 +97,11 @@ class ChunkWriter {
         add(key, type, components, bytes.size(),
             encode_block(bytes, value_size(type), preferred, 1, components));
     }
+    /// Appends a raw block of `size` bytes that `fill(offset, piece)` writes piece by piece
+    /// (pieces of at most `piece_bytes`, in order), so that a large block never exists whole.
+    void add_streamed(BlockKey key, ValueType type, std::uint8_t components, std::uint64_t size,
+                      std::size_t piece_bytes,
+                      const std::function<void(std::uint64_t, std::span<std::byte>)>& fill);
     ChunkSeal finish();
 
   private:
@@ -129,6 +139,9 @@ class ChunkReader {
     /// The tuples of `rows` (ascending) into their places in `out` (see decode_block_rows).
     void read_rows(const BlockEntry& entry, std::span<std::byte> out,
                    std::span<const std::uint32_t> rows) const;
+    /// Bytes [offset, offset + out.size()) of the block's stored bytes, by pread and unchecked:
+    /// for blocks made of pieces that carry checksums of their own (tracks).
+    void read_range(const BlockEntry& entry, std::uint64_t offset, std::span<std::byte> out) const;
     template <typename T>
     std::vector<T> read_values(const BlockEntry& entry) const {
         std::vector<T> v(entry.raw_size / sizeof(T));

@@ -165,6 +165,7 @@ std::string manifest_to_json(const Manifest& m) {
         {"path", m.source.path}, {"format", m.source.format}, {"encoding", m.source.encoding}};
     j["brick_rows"] = m.brick_rows;
     j["steps_per_chunk"] = m.steps_per_chunk;
+    j["tracks"] = m.tracks;
     j["ids"] = {{"source", m.ids.source}, {"variable", m.ids.variable},
                 {"min", m.ids.min},       {"max", m.ids.max},
                 {"linked", m.ids.linked}, {"ambiguous", m.ids.ambiguous},
@@ -261,6 +262,13 @@ Manifest manifest_from_json(std::string_view text, const std::string& file) {
     m.steps_per_chunk = r.unsigned32(j, "", "steps_per_chunk");
     if (m.brick_rows == 0 || m.steps_per_chunk == 0) {
         r.fail("/brick_rows", "brick_rows and steps_per_chunk must be positive");
+    }
+    // Optional: stores written before tracks existed have none.
+    if (const auto it = j.find("tracks"); it != j.end()) {
+        if (!it->is_boolean()) {
+            r.fail("/tracks", "expected true or false");
+        }
+        m.tracks = it->get<bool>();
     }
     const auto& ids = r.member(j, "", "ids");
     m.ids.source = r.string(ids, "/ids", "source");

@@ -97,6 +97,8 @@ struct Manifest {
     SourceInfo source;
     std::uint32_t brick_rows = 4096;
     std::uint32_t steps_per_chunk = 8;
+    /// Chunks carry tracks, a particle-major copy for trajectories (docs/store-format.md).
+    bool tracks = false;
     IdInfo ids;
     std::vector<AttributeInfo> attributes;
     std::vector<PartVariableInfo> part_variables;

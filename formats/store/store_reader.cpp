@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "formats/store/chunk_builder.h"
+#include "formats/store/track_frames.h"
 
 namespace granary::store {
 
@@ -481,6 +482,26 @@ Trajectories Store::read_trajectories(std::span<const std::uint64_t> ids, std::s
                 const auto& c = *c_reader;
                 const auto& ci = manifest_.chunks[cn];
                 const std::size_t R = ci.rows;
+                std::vector<std::size_t> components;
+                for (const auto& a : manifest_.attributes) {
+                    components.push_back(static_cast<std::size_t>(a.components));
+                }
+                if (const auto tracks = find_tracks(c, std::move(components), R, ci.steps)) {
+                    // The chunk's tracks: a few kB per wanted particle, read by pread.
+                    TrackRequest q;
+                    const std::size_t s0 = std::max<std::size_t>(first, ci.first_step);
+                    const std::size_t s1 =
+                        std::min<std::size_t>(last, ci.first_step + ci.steps - 1);
+                    q.first = s0 - ci.first_step;
+                    q.count = s1 - s0 + 1;
+                    q.out_first = s0 - first;
+                    for (const auto* column : columns) {
+                        q.attributes.push_back(
+                            static_cast<std::size_t>(column - manifest_.attributes.data()));
+                    }
+                    read_tracks(c, tracks, q, t);
+                    return;
+                }
                 // Rows of the wanted particles, through the fences and the ID blocks they point
                 // at: both sorted, so each block is walked once beside the wanted IDs.
                 const auto fences =

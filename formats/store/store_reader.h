@@ -18,28 +18,12 @@
 #include "formats/store/chunk_file.h"
 #include "formats/store/manifest.h"
 #include "formats/store/step_content.h"
+#include "formats/store/trajectories.h"
 
 namespace granary::store {
 
 /// min x y z, max x y z.
 using Box = std::array<double, 6>;
-
-/// Values of chosen particles at consecutive steps, particle-major: entry (p, s) is particle p
-/// at step first_step + s.
-struct Trajectories {
-    std::vector<std::uint64_t> ids;  ///< ascending
-    std::size_t first_step = 0;
-    std::size_t steps = 0;
-    std::vector<std::string> attribute_names;    ///< the attributes after position
-    std::vector<std::uint8_t> present;           ///< ids × steps
-    std::vector<float> position;                 ///< ids × steps × 3
-    std::vector<std::vector<float>> attributes;  ///< per attribute: ids × steps × components
-    std::vector<int> components;
-
-    [[nodiscard]] std::size_t at(std::size_t particle, std::size_t step) const {
-        return particle * steps + step;
-    }
-};
 
 class Store {
   public:

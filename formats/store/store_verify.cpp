@@ -11,13 +11,15 @@
 #include "core/error.h"
 #include "formats/store/chunk_builder.h"
 #include "formats/store/chunk_file.h"
+#include "formats/store/track_frames.h"
 
 namespace granary::store {
 namespace {
 
 bool chunk_wide(BlockKind kind) {
     return kind == BlockKind::sorted_ids || kind == BlockKind::sorted_rows ||
-           kind == BlockKind::id_fences || kind == BlockKind::row_ids;
+           kind == BlockKind::id_fences || kind == BlockKind::row_ids ||
+           kind == BlockKind::track_fences || kind == BlockKind::tracks;
 }
 
 std::string block_name(const BlockKey& key) {
@@ -36,6 +38,8 @@ std::string block_name(const BlockKey& key) {
             return fmt::format("{} '{}' of part {}", block_kind_name(key.kind), key.name,
                                key.index);
         case BlockKind::id_fences:
+        case BlockKind::track_fences:
+        case BlockKind::tracks:
         case BlockKind::presence:
         case BlockKind::brick_bounds:
         case BlockKind::brick_counts:
@@ -91,6 +95,7 @@ class ChunkCheck {
             // the chunk's ID index before anything is sized by them.
             if (rows_match_index()) {
                 check_ids();
+                check_tracks();
                 check_topologies();
                 for (const auto step : steps_) {
                     check_step(step);
@@ -335,6 +340,62 @@ class ChunkCheck {
         if (complete &&
             std::find(row_seen.begin(), row_seen.end(), std::uint8_t{0}) != row_seen.end()) {
             problem(std::nullopt, "sorted rows", "the ID index does not name every row");
+        }
+    }
+
+    // Tracks: present when the manifest says so, every frame intact, its IDs ascending
+    // through the chunk and at its fence. (That they equal the columns is the writer's; the
+    // round-trip tests compare every value.)
+    void check_tracks() {
+        std::vector<std::size_t> components;
+        for (const auto& a : m_.attributes) {
+            components.push_back(static_cast<std::size_t>(a.components));
+        }
+        TrackBlocks blocks;
+        try {
+            blocks = find_tracks(*reader_, components, static_cast<std::size_t>(info_.rows),
+                                 steps_.size());
+        } catch (const Error& e) {
+            problem(std::nullopt, "tracks", without_path(e.what(), reader_->path()));
+            return;
+        }
+        if (!blocks) {
+            if (m_.tracks) {
+                problem(std::nullopt, "tracks",
+                        "missing: the manifest says the store's chunks have tracks");
+            }
+            return;
+        }
+        if (failed_.count(blocks.fences->key) != 0 || failed_.count(blocks.tracks->key) != 0) {
+            return;  // reported when it was read
+        }
+        const auto fences = values_of<std::uint64_t>(*blocks.fences);
+        TrackFrame frame;
+        std::optional<std::uint64_t> previous;
+        std::size_t particles = 0;
+        for (std::size_t f = 0; f < fences.size(); ++f) {
+            try {
+                read_frame(*reader_, blocks, fences, f, frame);
+            } catch (const Error& e) {
+                problem(std::nullopt, "tracks", without_path(e.what(), reader_->path()));
+                return;
+            }
+            for (std::size_t j = 0; j < frame.particles; ++j, ++particles) {
+                const auto id = frame.id(j);
+                if ((previous && id <= *previous) || id < m_.ids.min || id > m_.ids.max) {
+                    problem(std::nullopt, "tracks",
+                            fmt::format("frame {} holds ID {} after {} (the manifest's IDs are {} "
+                                        "to {})",
+                                        f, id, previous.value_or(0), m_.ids.min, m_.ids.max));
+                    return;
+                }
+                previous = id;
+            }
+        }
+        if (particles != info_.rows) {
+            problem(std::nullopt, "tracks",
+                    fmt::format("the frames hold {} particles, the chunk {}", particles,
+                                info_.rows));
         }
     }
 

@@ -26,6 +26,8 @@ StoreWriter::StoreWriter(std::filesystem::path path, Manifest header, const Stor
     }
     manifest_.brick_rows = options.brick_rows;
     manifest_.steps_per_chunk = options.steps_per_chunk;
+    manifest_.tracks = options.tracks;
+    zstd_level_ = options.zstd_level;
     manifest_.chunks.clear();
     manifest_.steps.clear();
     manifest_.topologies.clear();
@@ -74,6 +76,8 @@ BuiltChunk StoreWriter::build(std::size_t number, const std::vector<StepContent>
     layout.brick_rows = manifest_.brick_rows;
     layout.attributes = manifest_.attributes;
     layout.part_variables = manifest_.part_variables;
+    layout.tracks = manifest_.tracks;
+    layout.zstd_level = zstd_level_;
     auto built = write_chunk(folder() / chunk_file_name(number), layout, steps, topology_here);
     built.info.file = chunk_file_name(number);
     for (std::size_t i = 0; i < steps.size(); ++i) {

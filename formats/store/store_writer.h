@@ -25,6 +25,10 @@ struct StoreOptions {
     /// at about 2 GB/s, 5x slower than a copy; measured DEM positions rarely give it the quarter
     /// it must save anyway.
     Codec position_codec = Codec::raw;
+    /// Also write tracks: a particle-major copy of the particle columns with small checksummed
+    /// frames, so trajectories of scattered particles read a few kB per particle and chunk
+    /// instead of a block of every brick (costs about the raw size of the columns once more).
+    bool tracks = false;
 };
 
 class StoreWriter {
@@ -65,6 +69,7 @@ class StoreWriter {
     std::filesystem::path path_;
     std::unique_ptr<StagedDirectory> staged_;
     Manifest manifest_;
+    int zstd_level_ = 1;  // not in the manifest: an append uses the default
     bool appending_ = false;
 };
 

@@ -4,3 +4,6 @@ granary_add_test(store_format_test LABELS unit
 granary_add_test(convert_test LABELS unit
     SOURCES converters/convert_test.cpp
     LIBS granary_converters granary_pathlines granary_generate granary_test_support)
+granary_add_test(tracks_test LABELS unit
+    SOURCES store/tracks_test.cpp
+    LIBS granary_converters granary_formats granary_generate granary_test_support)

@@ -68,6 +68,11 @@ Action setup_convert(CLI::App& app) {
                    "(with --codec zstd: the smallest store)")
         ->check(CLI::IsMember({"lz4", "zstd", "raw"}))
         ->capture_default_str();
+    app.add_flag("--tracks", r->options.store.tracks,
+                 "Also store tracks, a particle-major copy of the particle columns: trajectories "
+                 "of scattered particles (pathlines --ids, a random sample) then read a few kB a "
+                 "particle instead of every brick; costs about the columns' raw size once more. "
+                 "An --append keeps the store's choice");
     app.add_flag("--append", r->options.append,
                  "Add the run's steps that the store does not have yet (old chunks are kept)");
     app.add_flag("--force", r->options.replace, "Replace an existing store");

@@ -94,6 +94,7 @@ int print_store_info(const std::string& path, bool json) {
         j["stored_bytes"] = m.stored_bytes();
         j["raw_bytes"] = m.raw_bytes();
         j["compression_ratio"] = ratio;
+        j["tracks"] = m.tracks;
         fmt::print("{}\n", j.dump(2));
         return kOk;
     }
@@ -130,6 +131,8 @@ int print_store_info(const std::string& path, bool json) {
         fmt::print("  variable   {} per {} ({} components)\n", v.name,
                    v.per_element ? "element" : "node", v.components);
     }
+    fmt::print("  tracks     {}\n", m.tracks ? "yes (a particle-major copy for trajectories)"
+                                             : "no (convert --tracks adds them)");
     fmt::print("  size       {:.1f} MB on disk in {} chunks; {:.2f} of the decoded {:.1f} MB\n",
                static_cast<double>(disk) / 1e6, m.chunks.size(), ratio,
                static_cast<double>(m.raw_bytes()) / 1e6);

@@ -189,10 +189,12 @@ fs::path generate_run(const fs::path& dir, const char* case_name, std::int64_t p
 
 std::uint32_t g_brick_rows = 0;  // --brick-rows, for every conversion of the run
 
-convert::ConvertSummary convert_run(const fs::path& case_file, const fs::path& store) {
+convert::ConvertSummary convert_run(const fs::path& case_file, const fs::path& store,
+                                    bool tracks = false) {
     fs::remove_all(store);
     convert::ConvertOptions o;
     o.progress = false;
+    o.store.tracks = tracks;
     if (g_brick_rows > 0) {
         o.store.brick_rows = g_brick_rows;
     }
@@ -357,8 +359,10 @@ struct LargeRun {
     fs::path ensight_dir;
     fs::path case_file;
     fs::path store;
+    fs::path tracks_store;  // the same run converted with --tracks (trajectories section)
     std::uint64_t ensight_bytes = 0;
     bool converted = false;
+    bool tracks_converted = false;
     std::optional<ChildResult> child_convert;  // `granary convert`'s conditions
     std::uint64_t child_store_bytes = 0;
 };
@@ -370,6 +374,7 @@ LargeRun& large_run(const Settings& s, bool convert = true) {
     if (run.case_file.empty()) {
         run.ensight_dir = s.dir / "ribbon-large";
         run.store = s.dir / "ribbon-large.granary";
+        run.tracks_store = s.dir / "ribbon-large-tracks.granary";
         const auto start = Clock::now();
         run.case_file = write_case(run.ensight_dir, *ribbon_blender(s.particles), s.steps);
         run.ensight_bytes = folder_bytes(run.ensight_dir);
@@ -384,6 +389,18 @@ LargeRun& large_run(const Settings& s, bool convert = true) {
         std::fprintf(stderr, "converted in %.1f s\n", seconds_since(start));
     }
     return run;
+}
+
+// The large run converted with tracks, on first use.
+const fs::path& large_run_with_tracks(const Settings& s) {
+    auto& run = large_run(s, false);
+    if (!run.tracks_converted) {
+        const auto start = Clock::now();
+        convert_run(run.case_file, run.tracks_store, true);
+        run.tracks_converted = true;
+        std::fprintf(stderr, "converted with tracks in %.1f s\n", seconds_since(start));
+    }
+    return run.tracks_store;
 }
 
 void section_convert(const Settings& s) {
@@ -711,9 +728,9 @@ double bricks_per_chunk(const store::Store& st, const std::vector<std::uint64_t>
 
 void section_trajectories(const Settings& s) {
     auto& run = large_run(s);
-    const auto st = store::Store::open(run.store);
-    const std::size_t S = st.step_count();
-    const auto all_ids = st.particle_ids(0, S - 1);
+    const auto chooser = store::Store::open(run.store);  // picks the particles
+    const std::size_t S = chooser.step_count();
+    const auto all_ids = chooser.particle_ids(0, S - 1);
     // (a) at random among all IDs, seeded.
     std::vector<std::uint64_t> random_ids;
     std::mt19937_64 rng(2026);
@@ -722,8 +739,8 @@ void section_trajectories(const Settings& s) {
     // (b) the nearest to the centre of step 0's bounds (a compact set, as --select box gives).
     std::vector<std::uint64_t> near_ids;
     {
-        const auto p = st.read_step(0, {"position"});
-        const auto& b = *st.manifest().steps[0].bounds;
+        const auto p = chooser.read_step(0, {"position"});
+        const auto& b = *chooser.manifest().steps[0].bounds;
         const std::array<double, 3> centre = {(b[0] + b[3]) / 2, (b[1] + b[4]) / 2,
                                               (b[2] + b[5]) / 2};
         std::vector<std::pair<double, std::uint64_t>> d(p.count());
@@ -745,105 +762,116 @@ void section_trajectories(const Settings& s) {
     std::printf("\n### Trajectories of %zu particles over %zu steps of a %s-particle run\n\n",
                 s.picked, S, with_commas(all_ids.size()).c_str());
     std::printf(
-        "| selection | attributes | bricks read per step | read_trajectories (CPU) | "
+        "| store | selection | attributes | bricks read per step | read_trajectories (CPU) | "
         "read_step_into of every step + pick (CPU) | speed-up | goal >= 20x |\n");
-    std::printf("| --- | --- | ---: | ---: | ---: | ---: | --- |\n");
+    std::printf("| --- | --- | --- | ---: | ---: | ---: | ---: | --- |\n");
     const std::uint64_t max_id = all_ids.back();
-    for (const bool all_attributes : {true, false}) {
-        const std::vector<std::string> attributes =
-            all_attributes ? std::vector<std::string>{} : std::vector<std::string>{"position"};
-        const auto names = st.attribute_names(attributes);
-        std::vector<std::size_t> comps;
-        comps.reserve(names.size());
-        for (const auto& n : names) {
-            comps.push_back(static_cast<std::size_t>(st.manifest().attribute(n)->components));
-        }
-        for (const auto* ids : {&random_ids, &near_ids}) {
-            // The baseline: every step read (the same attributes, into arrays reused from step
-            // to step: the fastest way the store offers) and the particles picked out into the
-            // same particle-major layout.
-            store::Trajectories picked;
-            store::ParticleStep p;
-            const store::Store* from = &st;  // the store read; a fresh one for "first" rows
-            auto read_and_pick = [&] {
-                const Stopwatch watch;
-                std::vector<std::int32_t> slot(max_id + 1, -1);
-                for (std::size_t k = 0; k < ids->size(); ++k) {
-                    slot[(*ids)[k]] = static_cast<std::int32_t>(k);
-                }
-                const std::size_t P = ids->size();
-                picked = {};
-                picked.steps = S;
-                picked.present.assign(P * S, 0);
-                picked.position.assign(P * S * 3, 0.0f);
-                picked.attributes.resize(names.size());
-                for (std::size_t a = 0; a < names.size(); ++a) {
-                    picked.attributes[a].assign(P * S * comps[a], 0.0f);
-                }
-                for (std::size_t step = 0; step < S; ++step) {
-                    from->read_step_into(step, attributes, std::nullopt, p);
-                    for (std::size_t i = 0; i < p.count(); ++i) {
-                        const auto id = p.ids[i];
-                        if (id > max_id || slot[id] < 0) {
-                            continue;
-                        }
-                        const std::size_t at = picked.at(static_cast<std::size_t>(slot[id]), step);
-                        picked.present[at] = 1;
-                        std::copy_n(&p.position[3 * i], 3, &picked.position[3 * at]);
-                        for (std::size_t a = 0; a < names.size(); ++a) {
-                            std::copy_n(&p.attributes[a][comps[a] * i], comps[a],
-                                        &picked.attributes[a][comps[a] * at]);
+    const fs::path default_store = run.store;
+    for (const bool with_tracks : {false, true}) {
+        const auto store_path = with_tracks ? large_run_with_tracks(s) : default_store;
+        const auto st = store::Store::open(store_path);
+        const char* store_name = with_tracks ? "--tracks" : "default";
+        for (const bool all_attributes : {true, false}) {
+            const std::vector<std::string> attributes =
+                all_attributes ? std::vector<std::string>{} : std::vector<std::string>{"position"};
+            const auto names = st.attribute_names(attributes);
+            std::vector<std::size_t> comps;
+            comps.reserve(names.size());
+            for (const auto& n : names) {
+                comps.push_back(static_cast<std::size_t>(st.manifest().attribute(n)->components));
+            }
+            for (const auto* ids : {&random_ids, &near_ids}) {
+                // The baseline: every step read (the same attributes, into arrays reused from step
+                // to step: the fastest way the store offers) and the particles picked out into the
+                // same particle-major layout.
+                store::Trajectories picked;
+                store::ParticleStep p;
+                const store::Store* from = &st;  // the store read; a fresh one for "first" rows
+                auto read_and_pick = [&] {
+                    const Stopwatch watch;
+                    std::vector<std::int32_t> slot(max_id + 1, -1);
+                    for (std::size_t k = 0; k < ids->size(); ++k) {
+                        slot[(*ids)[k]] = static_cast<std::int32_t>(k);
+                    }
+                    const std::size_t P = ids->size();
+                    picked = {};
+                    picked.steps = S;
+                    picked.present.assign(P * S, 0);
+                    picked.position.assign(P * S * 3, 0.0f);
+                    picked.attributes.resize(names.size());
+                    for (std::size_t a = 0; a < names.size(); ++a) {
+                        picked.attributes[a].assign(P * S * comps[a], 0.0f);
+                    }
+                    for (std::size_t step = 0; step < S; ++step) {
+                        from->read_step_into(step, attributes, std::nullopt, p);
+                        for (std::size_t i = 0; i < p.count(); ++i) {
+                            const auto id = p.ids[i];
+                            if (id > max_id || slot[id] < 0) {
+                                continue;
+                            }
+                            const std::size_t at =
+                                picked.at(static_cast<std::size_t>(slot[id]), step);
+                            picked.present[at] = 1;
+                            std::copy_n(&p.position[3 * i], 3, &picked.position[3 * at]);
+                            for (std::size_t a = 0; a < names.size(); ++a) {
+                                std::copy_n(&p.attributes[a][comps[a] * i], comps[a],
+                                            &picked.attributes[a][comps[a] * at]);
+                            }
                         }
                     }
+                    return watch.elapsed();
+                };
+                store::Trajectories got;
+                auto trajectories = [&] {
+                    const Stopwatch watch;
+                    got = from->read_trajectories(*ids, 0, S - 1, attributes);
+                    return watch.elapsed();
+                };
+                // The first query after Store::open (the files in the page cache, the store's own
+                // state fresh: no block hashed yet, no page of the chunks mapped), as a command
+                // line run pays it; medians of 3, each side on a store of its own.
+                auto first_after_open = [&](const std::function<Times()>& body) {
+                    std::vector<Times> t;
+                    for (int r = 0; r < 3; ++r) {
+                        const auto fresh = store::Store::open(store_path);
+                        from = &fresh;
+                        t.push_back(body());
+                        from = &st;
+                    }
+                    std::sort(t.begin(), t.end(),
+                              [](const Times& a, const Times& b) { return a.wall < b.wall; });
+                    return t[1];
+                };
+                const auto t_traj_first = first_after_open(trajectories);
+                const auto t_base_first = first_after_open(read_and_pick);
+                trajectories();  // warm
+                const auto t_traj = interleaved({trajectories}, s.reps)[0];
+                const auto t_base = interleaved({read_and_pick}, s.slow_reps)[0];
+                if (got.present != picked.present || got.position != picked.position ||
+                    got.attributes != picked.attributes) {
+                    throw std::runtime_error("read_trajectories differs from read_step + pick");
                 }
-                return watch.elapsed();
-            };
-            store::Trajectories got;
-            auto trajectories = [&] {
-                const Stopwatch watch;
-                got = from->read_trajectories(*ids, 0, S - 1, attributes);
-                return watch.elapsed();
-            };
-            // The first query after Store::open (the files in the page cache, the store's own
-            // state fresh: no block hashed yet, no page of the chunks mapped), as a command line
-            // run pays it; medians of 3, each side on a store of its own.
-            auto first_after_open = [&](const std::function<Times()>& body) {
-                std::vector<Times> t;
-                for (int r = 0; r < 3; ++r) {
-                    const auto fresh = store::Store::open(run.store);
-                    from = &fresh;
-                    t.push_back(body());
-                    from = &st;
-                }
-                std::sort(t.begin(), t.end(),
-                          [](const Times& a, const Times& b) { return a.wall < b.wall; });
-                return t[1];
-            };
-            const auto t_traj_first = first_after_open(trajectories);
-            const auto t_base_first = first_after_open(read_and_pick);
-            trajectories();  // warm
-            const auto t_traj = interleaved({trajectories}, s.reps)[0];
-            const auto t_base = interleaved({read_and_pick}, s.slow_reps)[0];
-            if (got.present != picked.present || got.position != picked.position ||
-                got.attributes != picked.attributes) {
-                throw std::runtime_error("read_trajectories differs from read_step + pick");
+                std::size_t total_bricks = 0;
+                const double bricks = bricks_per_chunk(st, *ids, total_bricks);
+                const double speedup = t_base.wall / t_traj.wall;
+                std::printf(
+                    "| %s | %s | %s | %.0f of %zu | %s (%s) | %s (%s) | %.1fx | %s |\n", store_name,
+                    ids == &random_ids ? "(a) random, seeded" : "(b) nearest to a point",
+                    all_attributes ? "all (position + 4)" : "position", bricks, total_bricks,
+                    ms(t_traj.wall).c_str(), ms(t_traj.cpu).c_str(), ms(t_base.wall).c_str(),
+                    ms(t_base.cpu).c_str(), speedup, speedup >= 20.0 ? "met" : "not met");
+                const double first_speedup = t_base_first.wall / t_traj_first.wall;
+                std::printf(
+                    "| %s | %s, first query after Store::open | %s | | %s (%s) | %s (%s) | %.1fx | "
+                    "%s "
+                    "|\n",
+                    store_name,
+                    ids == &random_ids ? "(a) random, seeded" : "(b) nearest to a point",
+                    all_attributes ? "all (position + 4)" : "position",
+                    ms(t_traj_first.wall).c_str(), ms(t_traj_first.cpu).c_str(),
+                    ms(t_base_first.wall).c_str(), ms(t_base_first.cpu).c_str(), first_speedup,
+                    first_speedup >= 20.0 ? "met" : "not met");
             }
-            std::size_t total_bricks = 0;
-            const double bricks = bricks_per_chunk(st, *ids, total_bricks);
-            const double speedup = t_base.wall / t_traj.wall;
-            std::printf("| %s | %s | %.0f of %zu | %s (%s) | %s (%s) | %.1fx | %s |\n",
-                        ids == &random_ids ? "(a) random, seeded" : "(b) nearest to a point",
-                        all_attributes ? "all (position + 4)" : "position", bricks, total_bricks,
-                        ms(t_traj.wall).c_str(), ms(t_traj.cpu).c_str(), ms(t_base.wall).c_str(),
-                        ms(t_base.cpu).c_str(), speedup, speedup >= 20.0 ? "met" : "not met");
-            const double first_speedup = t_base_first.wall / t_traj_first.wall;
-            std::printf(
-                "| %s, first query after Store::open | %s | | %s (%s) | %s (%s) | %.1fx | %s |\n",
-                ids == &random_ids ? "(a) random, seeded" : "(b) nearest to a point",
-                all_attributes ? "all (position + 4)" : "position", ms(t_traj_first.wall).c_str(),
-                ms(t_traj_first.cpu).c_str(), ms(t_base_first.wall).c_str(),
-                ms(t_base_first.cpu).c_str(), first_speedup,
-                first_speedup >= 20.0 ? "met" : "not met");
         }
     }
     std::printf(
@@ -899,6 +927,10 @@ void section_size(const Settings& s) {
     auto& big = large_run(s);
     row(ribbon_blender_name(s.particles), static_cast<std::uint64_t>(s.particles), big.case_file,
         big.ensight_dir, big.store, false);
+    // With the particle-major copy for trajectories (not the default; the goal is the default's).
+    row(ribbon_blender_name(s.particles) + ", convert --tracks",
+        static_cast<std::uint64_t>(s.particles), big.case_file, big.ensight_dir,
+        large_run_with_tracks(s), false);
 }
 
 // The load average as text for the report.

@@ -11,7 +11,8 @@ packages=(
     libzstd-dev liblz4-dev libxxhash-dev libfast-float-dev
     libgtest-dev libgmock-dev libbenchmark-dev
     clang-14 libclang-rt-14-dev clang-format clang-tidy
-    libegl-dev libgl-dev libepoxy-dev libgbm-dev
+    libegl-dev libgl-dev libepoxy-dev libgbm-dev libegl-mesa0 libgl1-mesa-dri
+    xvfb xauth
     python3-jsonschema
 )
 

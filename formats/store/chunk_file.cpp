@@ -302,7 +302,8 @@ void ChunkWriter::add_streamed(
     e.stored_size = size;
     e.raw_size = size;
     StreamingChecksum hash;
-    std::vector<std::byte> piece(static_cast<std::size_t>(std::min<std::uint64_t>(piece_bytes, size)));
+    std::vector<std::byte> piece(
+        static_cast<std::size_t>(std::min<std::uint64_t>(piece_bytes, size)));
     for (std::uint64_t at = 0; at < size;) {
         const auto n = static_cast<std::size_t>(std::min<std::uint64_t>(piece.size(), size - at));
         const std::span<std::byte> part(piece.data(), n);

@@ -1,7 +1,8 @@
 #pragma once
 // Reads a store: any step (chosen attributes, optionally only the particles in a box, reading
 // only the bricks the box touches), the trajectories of chosen particles (reading only the ID
-// index blocks and bricks that hold them), and the parts at a step. Everything read is checked
+// index blocks and bricks that hold them, or with tracks one small frame per particle and
+// chunk), and the parts at a step. Everything read is checked
 // against its checksum; a damaged block is named (chunk file, step, column) and the other
 // steps stay readable.
 

@@ -393,9 +393,9 @@ class ChunkCheck {
             }
         }
         if (particles != info_.rows) {
-            problem(std::nullopt, "tracks",
-                    fmt::format("the frames hold {} particles, the chunk {}", particles,
-                                info_.rows));
+            problem(
+                std::nullopt, "tracks",
+                fmt::format("the frames hold {} particles, the chunk {}", particles, info_.rows));
         }
     }
 

@@ -117,8 +117,8 @@ void write_tracks(ChunkWriter& writer, const TrackShape& shape,
         });
 }
 
-TrackBlocks find_tracks(const ChunkReader& c, std::vector<std::size_t> components,
-                        std::size_t rows, std::size_t chunk_steps) {
+TrackBlocks find_tracks(const ChunkReader& c, std::vector<std::size_t> components, std::size_t rows,
+                        std::size_t chunk_steps) {
     TrackBlocks out;
     out.fences = c.find({BlockKind::track_fences, 0, 0, ""});
     // The tracks block's index is its frame size, so no find(): entries are sorted by kind and
@@ -150,11 +150,11 @@ TrackBlocks find_tracks(const ChunkReader& c, std::vector<std::size_t> component
                                       shape.frame_particles, kMaxTrackFrameParticles));
     }
     if (out.tracks->stored_size != shape.block_bytes(rows)) {
-        throw FormatError(c.path().string(), std::nullopt, out.tracks->offset,
-                          fmt::format("a tracks block of {} bytes, expected {} for {} particles "
-                                      "over {} steps",
-                                      out.tracks->stored_size, shape.block_bytes(rows), rows,
-                                      shape.steps));
+        throw FormatError(
+            c.path().string(), std::nullopt, out.tracks->offset,
+            fmt::format("a tracks block of {} bytes, expected {} for {} particles "
+                        "over {} steps",
+                        out.tracks->stored_size, shape.block_bytes(rows), rows, shape.steps));
     }
     if (out.fences->type != ValueType::uint64 || out.fences->values() != shape.frames(rows)) {
         throw FormatError(c.path().string(), std::nullopt, out.fences->offset,
@@ -188,10 +188,11 @@ void read_frame(const ChunkReader& c, const TrackBlocks& blocks,
     const std::size_t body = frame.bytes.size() - sizeof(std::uint64_t);
     if (checksum(std::span<const std::byte>(frame.bytes.data(), body)) !=
         load<std::uint64_t>(frame.bytes.data() + body)) {
-        throw FormatError(c.path().string(), std::nullopt, blocks.tracks->offset + at,
-                          fmt::format("tracks frame {} (particle IDs {} to {}) fails its "
-                                      "checksum: the file is damaged",
-                                      f, fences[f], f + 1 < total ? fences[f + 1] - 1 : frame.id(n - 1)));
+        throw FormatError(
+            c.path().string(), std::nullopt, blocks.tracks->offset + at,
+            fmt::format("tracks frame {} (particle IDs {} to {}) fails its "
+                        "checksum: the file is damaged",
+                        f, fences[f], f + 1 < total ? fences[f + 1] - 1 : frame.id(n - 1)));
     }
     if (frame.id(0) != fences[f]) {
         throw FormatError(c.path().string(), std::nullopt, blocks.tracks->offset + at,

@@ -51,9 +51,9 @@ void write_tracks(ChunkWriter& writer, const TrackShape& shape,
 
 /// What to take from one chunk's tracks into a Trajectories.
 struct TrackRequest {
-    std::size_t first = 0;           ///< first step wanted, counted within the chunk
-    std::size_t count = 0;           ///< steps wanted
-    std::size_t out_first = 0;       ///< where the first lands in the Trajectories' steps
+    std::size_t first = 0;                ///< first step wanted, counted within the chunk
+    std::size_t count = 0;                ///< steps wanted
+    std::size_t out_first = 0;            ///< where the first lands in the Trajectories' steps
     std::vector<std::size_t> attributes;  ///< manifest attribute indices; [0] is position (0)
 };
 

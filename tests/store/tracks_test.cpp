@@ -153,12 +153,12 @@ void expect_tracks_match(const std::string& case_name, std::int64_t particles) {
         std::vector<std::string> attributes;
     };
     const std::vector<Query> queries = {
-        {all, 0, S - 1, {}},                             // every particle, every step
-        {sample(all, 50, 2), 0, S - 1, {"position"}},    // positions alone
-        {sample(all, 50, 3), 2, 6, {}},                  // steps across chunk boundaries
-        {sample(all, 10, 4), 4, 4, {}},                  // one step inside a chunk
-        {with_strangers, 1, S - 1, {}},                  // IDs the store lacks
-        {{all.front(), all.back()}, 0, S - 1, {}},       // first and last frame
+        {all, 0, S - 1, {}},                           // every particle, every step
+        {sample(all, 50, 2), 0, S - 1, {"position"}},  // positions alone
+        {sample(all, 50, 3), 2, 6, {}},                // steps across chunk boundaries
+        {sample(all, 10, 4), 4, 4, {}},                // one step inside a chunk
+        {with_strangers, 1, S - 1, {}},                // IDs the store lacks
+        {{all.front(), all.back()}, 0, S - 1, {}},     // first and last frame
     };
     for (std::size_t q = 0; q < queries.size(); ++q) {
         SCOPED_TRACE(q);
@@ -168,8 +168,7 @@ void expect_tracks_match(const std::string& case_name, std::int64_t particles) {
         expect_equal(with.read_trajectories(query.ids, query.first, query.last, query.attributes),
                      truth);
         expect_equal(
-            without.read_trajectories(query.ids, query.first, query.last, query.attributes),
-            truth);
+            without.read_trajectories(query.ids, query.first, query.last, query.attributes), truth);
     }
     // The step loads are those of the store without tracks.
     for (std::size_t step = 0; step < S; ++step) {

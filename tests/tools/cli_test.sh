@@ -86,6 +86,17 @@ check verify 0 "" -- "$granary" verify conv.granary
 check pathlines-csv 0 "lines of 3 particles" -- "$granary" pathlines conv.granary --ids 1,2,3 \
     -o p.csv
 expect csv-header bash -c 'head -1 p.csv | grep -q "^id,step,time,x,y,z,radius,velocity_0"'
+# A store with tracks: the same pathlines, byte for byte; info says so; the manifest still fits.
+check convert-tracks 0 "6 of 6 steps written" -- "$granary" convert conv/conveyor.case \
+    tracks.granary --tracks
+check store-info-tracks 0 "tracks     yes" -- "$granary" info tracks.granary
+check verify-tracks 0 "" -- "$granary" verify tracks.granary
+check pathlines-csv-tracks 0 "lines of 3 particles" -- "$granary" pathlines tracks.granary \
+    --ids 1,2,3 -o p-tracks.csv
+expect pathlines-tracks-equal cmp p.csv p-tracks.csv
+expect manifest-tracks-matches-schema /usr/bin/python3 -c "import json, jsonschema, sys
+m = json.load(open('tracks.granary/manifest.json')); assert m['tracks'] is True
+jsonschema.validate(m, json.load(open(sys.argv[1])))" "$schema"
 check pathlines-box 0 "lines of" -- "$granary" pathlines conv.granary --steps 1:4 --every 2 \
     --select box:-10,-10,-10,10,10,10@1 -o box.vtp
 check pathlines-bad-box 2 "six numbers" -- "$granary" pathlines conv.granary --select box:1,2@0 \

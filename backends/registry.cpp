@@ -13,6 +13,9 @@
 #ifdef GRANARY_HAVE_EMBREE
 #include "backends/embree/embree_renderer.h"
 #endif
+#ifdef GRANARY_HAVE_OPENGL
+#include "backends/opengl/opengl_renderer.h"
+#endif
 
 namespace granary::render {
 
@@ -29,12 +32,26 @@ constexpr bool kHaveEmbree = false;
 constexpr std::unique_ptr<Renderer> (*kCreateEmbree)() = nullptr;
 #endif
 
+#ifdef GRANARY_HAVE_OPENGL
+std::unique_ptr<Renderer> create_opengl() {
+    return std::make_unique<OpenGLRenderer>();
+}
+constexpr bool kHaveOpenGL = true;
+constexpr std::unique_ptr<Renderer> (*kCreateOpenGL)() = &create_opengl;
+#else
+constexpr bool kHaveOpenGL = false;
+constexpr std::unique_ptr<Renderer> (*kCreateOpenGL)() = nullptr;
+#endif
+
 const std::array<BackendEntry, 2> kTable{{
     {"embree",
      "CPU ray tracer (Embree): exact spheres, shadows, ambient occlusion, reference images",
      kHaveEmbree, "built without Embree (install libembree-dev and reconfigure)", kCreateEmbree},
-    {"opengl", "GPU rasteriser with sphere impostors, for interactive viewing", false,
-     "the OpenGL backend is not written yet (it arrives with issue 6)", nullptr},
+    {"opengl",
+     "GPU rasteriser through headless EGL: sphere impostors (--mode sprite, flat, exact), sorted "
+     "transparency, interactive speed",
+     kHaveOpenGL, "built without OpenGL (install libepoxy-dev and libegl-dev and reconfigure)",
+     kCreateOpenGL},
 }};
 
 }  // namespace

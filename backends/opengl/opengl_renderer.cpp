@@ -1,0 +1,746 @@
+// The frame: opaque meshes, tubes and spheres with depth testing, then every translucent sphere
+// and triangle in one back-to-front order with `over` blending, then the attachments read back
+// into the common framebuffer (rows flipped: OpenGL's row 0 is the bottom).
+
+#include "backends/opengl/opengl_renderer.h"
+
+#include <epoxy/gl.h>
+#include <fmt/format.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <glm/vec2.hpp>
+#include <limits>
+#include <map>
+
+#include "backends/colormap.h"
+#include "backends/opengl/egl_context.h"
+#include "backends/opengl/gl_program.h"
+#include "backends/opengl/particle_buffers.h"
+#include "backends/shading.h"
+#include "core/error.h"
+
+namespace granary::render {
+
+using gl::Buffer;
+using gl::Program;
+
+namespace {
+
+constexpr std::array<std::string_view, 3> kModes = {"sprite", "flat", "exact"};
+constexpr int kSpriteSize = 64;
+
+// std140 layout of `Frame` in common.glsl.
+struct FrameBlock {
+    glm::vec4 eye, forward, right, up, extent, depth_range, key_dir, head_dir, lights, lights2;
+};
+
+struct GpuMesh {
+    Buffer vertices;
+    Buffer elements;
+    Buffer triangle_data;  // normal, colour per triangle
+    gl::VertexArray vertex_array;
+    std::size_t triangles = 0;
+    float opacity = 1.0f;
+    std::vector<glm::vec3> centroids;  // for sorting when translucent
+    std::vector<glm::uvec3> indices;
+    std::size_t gpu_bytes = 0;
+};
+
+struct GpuTubes {
+    Buffer segments;
+    std::size_t count = 0;
+    int color_mode = 2;
+    glm::vec3 color{0.8f};
+    std::string colormap;
+    float lo = 0.0f, hi = 1.0f;
+};
+
+// One translucent item in the sorted list: a particle of a chunk or a triangle of a mesh.
+struct SortedItem {
+    float key;            // distance from the eye: larger first
+    std::uint32_t owner;  // batch × 2^16 + chunk for particles; 2^31 + mesh for triangles
+    std::uint32_t local;  // the particle within its chunk, or the triangle
+};
+constexpr std::uint32_t kMeshOwner = 1u << 31;
+
+void uniform(GLuint p, const char* name, int v) {
+    glProgramUniform1i(p, glGetUniformLocation(p, name), v);
+}
+void uniform(GLuint p, const char* name, unsigned v) {
+    glProgramUniform1ui(p, glGetUniformLocation(p, name), v);
+}
+void uniform(GLuint p, const char* name, float v) {
+    glProgramUniform1f(p, glGetUniformLocation(p, name), v);
+}
+void uniform(GLuint p, const char* name, const glm::vec3& v) {
+    glProgramUniform3f(p, glGetUniformLocation(p, name), v.x, v.y, v.z);
+}
+void uniform(GLuint p, const char* name, const glm::vec2& v) {
+    glProgramUniform2f(p, glGetUniformLocation(p, name), v.x, v.y);
+}
+
+std::string mode_define(std::string_view mode) {
+    return mode == "sprite" ? "#define MODE_SPRITE 1\n"
+           : mode == "flat" ? "#define MODE_FLAT 1\n"
+                            : "#define MODE_EXACT 1\n";
+}
+
+}  // namespace
+
+struct OpenGLRenderer::Impl {
+    gl::EglContext context;
+    const Scene* scene = nullptr;
+    std::vector<gl::GpuParticleBatch> batches;
+    std::vector<GpuMesh> meshes;
+    std::vector<GpuTubes> tubes;
+    std::map<std::string, Buffer> colormaps;
+    std::map<std::string, int> colormap_entries;
+    Bounds bounds;
+    double upload_seconds = 0.0;
+    double sort_seconds = 0.0;
+
+    // Programs by mode: points, quads; and the shared ones.
+    std::map<std::string, Program> point_programs, quad_programs;
+    Program classify_program, mesh_program, tube_program;
+
+    Buffer frame_block = gl::make_buffer(sizeof(FrameBlock), nullptr, GL_DYNAMIC_STORAGE_BIT);
+    Buffer dummy = gl::make_buffer(16, nullptr);
+    Buffer large_list;  // classify.comp's output, one chunk at a time
+    std::size_t large_capacity = 0;
+    Buffer command = gl::make_buffer(4 * sizeof(std::uint32_t), nullptr, GL_DYNAMIC_STORAGE_BIT);
+    Buffer order, sorted_elements;
+    std::size_t order_capacity = 0;
+    gl::Texture sprite;
+
+    gl::Framebuffer fbo;
+    gl::Texture color_target, depth_target, id_target, depth_buffer;
+    int width = 0, height = 0;
+
+    Impl() {
+        glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
+        glEnable(GL_PROGRAM_POINT_SIZE);
+        // Points are squares whose centre pixel is the point's (no smoothing, no sprite origin
+        // games): gl_PointCoord is not used, the fragment shader works from gl_FragCoord.
+        GLuint t = 0;
+        glCreateTextures(GL_TEXTURE_2D, 1, &t);
+        sprite = gl::Texture(t);
+        glTextureStorage2D(t, 1, GL_RG32F, kSpriteSize, kSpriteSize);
+        glTextureParameteri(t, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+        glTextureParameteri(t, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+        glTextureParameteri(t, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        glTextureParameteri(t, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+        classify_program = gl::build_program(
+            {{GL_COMPUTE_SHADER, {"common.glsl", "particle.glsl", "classify.comp"}}});
+        mesh_program = gl::build_program({{GL_VERTEX_SHADER, {"common.glsl", "mesh.vert"}},
+                                          {GL_FRAGMENT_SHADER, {"common.glsl", "mesh.frag"}}});
+        tube_program = gl::build_program({{GL_VERTEX_SHADER, {"common.glsl", "tube.vert"}},
+                                          {GL_FRAGMENT_SHADER, {"common.glsl", "tube.frag"}}});
+        gl::check_gl("building the shaders");
+    }
+
+    const Program& points_for(std::string_view mode) {
+        auto& p = point_programs[std::string(mode)];
+        if (p.get() == 0) {
+            p = gl::build_program(
+                {{GL_VERTEX_SHADER, {"common.glsl", "particle.glsl", "sphere_points.vert"}},
+                 {GL_FRAGMENT_SHADER, {"common.glsl", "particle.glsl", "sphere.frag"}}},
+                mode_define(mode));
+        }
+        return p;
+    }
+    const Program& quads_for(std::string_view mode) {
+        auto& p = quad_programs[std::string(mode)];
+        if (p.get() == 0) {
+            p = gl::build_program(
+                {{GL_VERTEX_SHADER, {"common.glsl", "particle.glsl", "sphere_quads.vert"}},
+                 {GL_FRAGMENT_SHADER, {"common.glsl", "particle.glsl", "sphere.frag"}}},
+                mode_define(mode));
+        }
+        return p;
+    }
+
+    void bind_colormap(GLuint program, const std::string& name) {
+        auto it = colormaps.find(name);
+        if (it == colormaps.end()) {
+            const auto& map = ColorMap::named(name);
+            std::vector<glm::vec4> entries;
+            for (const auto& e : map.table()) {
+                entries.emplace_back(e, 0.0f);
+            }
+            it = colormaps
+                     .emplace(name,
+                              gl::make_buffer(entries.size() * sizeof(glm::vec4), entries.data()))
+                     .first;
+            colormap_entries[name] = static_cast<int>(entries.size());
+        }
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, it->second.get());
+        uniform(program, "u_colormap_entries", colormap_entries[name]);
+    }
+
+    void resize_targets(int w, int h) {
+        if (w == width && h == height && fbo.get() != 0) {
+            return;
+        }
+        width = w;
+        height = h;
+        auto make = [&](GLenum format) {
+            GLuint t = 0;
+            glCreateTextures(GL_TEXTURE_2D, 1, &t);
+            glTextureStorage2D(t, 1, format, w, h);
+            return gl::Texture(t);
+        };
+        color_target = make(GL_RGBA32F);
+        depth_target = make(GL_R32F);
+        id_target = make(GL_RGBA32UI);
+        depth_buffer = make(GL_DEPTH_COMPONENT32F);
+        GLuint f = 0;
+        glCreateFramebuffers(1, &f);
+        fbo = gl::Framebuffer(f);
+        glNamedFramebufferTexture(f, GL_COLOR_ATTACHMENT0, color_target.get(), 0);
+        glNamedFramebufferTexture(f, GL_COLOR_ATTACHMENT1, depth_target.get(), 0);
+        glNamedFramebufferTexture(f, GL_COLOR_ATTACHMENT2, id_target.get(), 0);
+        glNamedFramebufferTexture(f, GL_DEPTH_ATTACHMENT, depth_buffer.get(), 0);
+        const GLenum draw[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
+        glNamedFramebufferDrawBuffers(f, 3, draw);
+        if (glCheckNamedFramebufferStatus(f, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+            throw Error(fmt::format("the {}×{} OpenGL framebuffer is incomplete", w, h));
+        }
+        gl::check_gl("making the framebuffer");
+    }
+
+    void ensure_order_capacity(std::size_t n) {
+        if (n <= order_capacity) {
+            return;
+        }
+        order_capacity = std::max<std::size_t>(n, 2 * order_capacity);
+        order = gl::make_buffer(order_capacity * sizeof(std::uint32_t), nullptr,
+                                GL_DYNAMIC_STORAGE_BIT);
+        sorted_elements = gl::make_buffer(order_capacity * 3 * sizeof(std::uint32_t), nullptr,
+                                          GL_DYNAMIC_STORAGE_BIT);
+    }
+
+    // The pass-independent uniforms of a batch chunk's draw.
+    void batch_uniforms(GLuint p, std::size_t b, const gl::GpuParticleBatch& g,
+                        const gl::ParticleChunk& chunk, int pass) {
+        uniform(p, "u_color", g.color);
+        uniform(p, "u_color_mode", g.color_mode);
+        uniform(p, "u_radius_scale", g.radius_scale);
+        uniform(p, "u_opacity", g.opacity);
+        uniform(p, "u_opacity_mode", g.opacity_mode);
+        uniform(p, "u_pass", pass);
+        uniform(p, "u_object", static_cast<unsigned>(scene->object_of_particles(b)));
+        uniform(p, "u_index_base", static_cast<unsigned>(chunk.first));
+        if (g.color_mode == 0) {
+            bind_colormap(p, scene->particles[b].coloring.mapping.colormap);
+        }
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, chunk.packed.get());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2,
+                         chunk.colors.get() != 0 ? chunk.colors.get() : dummy.get());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3,
+                         chunk.opacity.get() != 0 ? chunk.opacity.get() : dummy.get());
+    }
+
+    void update_sprite(const Lights& lights, const CameraFrame& frame) {
+        const auto dirs = shading::light_directions(lights, frame);
+        const glm::vec3 view = -frame.forward;
+        std::vector<float> texels(2 * kSpriteSize * kSpriteSize);
+        for (int j = 0; j < kSpriteSize; ++j) {
+            for (int i = 0; i < kSpriteSize; ++i) {
+                const float u = (static_cast<float>(i) + 0.5f) / kSpriteSize * 2.0f - 1.0f;
+                const float v = (static_cast<float>(j) + 0.5f) / kSpriteSize * 2.0f - 1.0f;
+                const float w = std::sqrt(std::max(0.0f, 1.0f - u * u - v * v));
+                const glm::vec3 n =
+                    glm::normalize(u * frame.right + v * frame.up + w * view + 1e-6f * view);
+                const glm::vec3 dark = shading::shade(glm::vec3(0.0f), n, view, dirs, lights);
+                const glm::vec3 lit = shading::shade(glm::vec3(1.0f), n, view, dirs, lights);
+                const auto at = static_cast<std::size_t>(2 * (j * kSpriteSize + i));
+                texels[at] = lit.x - dark.x;
+                texels[at + 1] = dark.x;
+            }
+        }
+        glTextureSubImage2D(sprite.get(), 0, 0, 0, kSpriteSize, kSpriteSize, GL_RG, GL_FLOAT,
+                            texels.data());
+    }
+
+    void frame_uniforms(const Camera& camera, int w, int h) {
+        const CameraFrame f = camera_frame(camera, w, h);
+        // The eye depths the scene spans: the near plane (perspective) and the far one.
+        float d_min = std::numeric_limits<float>::max();
+        float d_max = 0.0f;
+        if (!bounds.empty()) {
+            for (int k = 0; k < 8; ++k) {
+                const glm::vec3 corner((k & 1) ? bounds.hi.x : bounds.lo.x,
+                                       (k & 2) ? bounds.hi.y : bounds.lo.y,
+                                       (k & 4) ? bounds.hi.z : bounds.lo.z);
+                const float d = glm::dot(corner - f.eye, f.forward);
+                d_min = std::min(d_min, d);
+                d_max = std::max(d_max, d);
+            }
+        }
+        const bool ortho = f.projection == Projection::orthographic;
+        const float far_depth = std::max(d_max, 1e-6f) * 1.01f + 1e-6f;
+        // Perspective: reversed depth near / d keeps precision at any distance, so the near
+        // plane can sit very close; orthographic sees what lies in front of the eye plane.
+        const float near_depth = ortho ? 0.0f : far_depth * 1e-7f;
+        GLfloat largest_point[2] = {1.0f, 1.0f};
+        glGetFloatv(GL_ALIASED_POINT_SIZE_RANGE, largest_point);
+        const auto dirs = shading::light_directions(scene->lights, f);
+        const auto& l = scene->lights;
+        FrameBlock b{};
+        b.eye = glm::vec4(f.eye, ortho ? 1.0f : 0.0f);
+        b.forward = glm::vec4(f.forward, 0.0f);
+        b.right = glm::vec4(f.right, 0.0f);
+        b.up = glm::vec4(f.up, 0.0f);
+        b.extent =
+            glm::vec4(f.half_width, f.half_height, static_cast<float>(w), static_cast<float>(h));
+        b.depth_range = glm::vec4(near_depth, far_depth, largest_point[1], 0.0f);
+        b.key_dir = glm::vec4(dirs.key, 0.0f);
+        b.head_dir = glm::vec4(dirs.headlight, 0.0f);
+        b.lights = glm::vec4(l.ambient, l.headlight_intensity, l.key_intensity, l.specular);
+        b.lights2 = glm::vec4(l.shininess, 0.0f, 0.0f, 0.0f);
+        glNamedBufferSubData(frame_block.get(), 0, sizeof b, &b);
+        glBindBufferBase(GL_UNIFORM_BUFFER, 0, frame_block.get());
+        update_sprite(scene->lights, f);
+    }
+
+    void draw_opaque(std::string_view mode) {
+        glDisable(GL_BLEND);
+        glDepthMask(GL_TRUE);
+        glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+        // Meshes.
+        glUseProgram(mesh_program.get());
+        for (std::size_t m = 0; m < meshes.size(); ++m) {
+            const auto& g = meshes[m];
+            if (g.triangles == 0 || !shading::is_opaque(g.opacity)) {
+                continue;
+            }
+            uniform(mesh_program.get(), "u_object",
+                    static_cast<unsigned>(scene->object_of_mesh(m)));
+            uniform(mesh_program.get(), "u_sorted", 0);
+            glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, g.triangle_data.get());
+            glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, dummy.get());
+            glVertexArrayElementBuffer(g.vertex_array.get(), g.elements.get());
+            glBindVertexArray(g.vertex_array.get());
+            glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(3 * g.triangles), GL_UNSIGNED_INT,
+                           nullptr);
+        }
+        // Tubes.
+        glUseProgram(tube_program.get());
+        glBindVertexArray(dummy_vertex_array());
+        for (std::size_t t = 0; t < tubes.size(); ++t) {
+            const auto& g = tubes[t];
+            if (g.count == 0) {
+                continue;
+            }
+            const GLuint p = tube_program.get();
+            uniform(p, "u_object", static_cast<unsigned>(scene->object_of_tubes(t)));
+            uniform(p, "u_color_mode", g.color_mode);
+            uniform(p, "u_color", g.color);
+            uniform(p, "u_range", glm::vec2(g.lo, g.hi));
+            if (g.color_mode == 0) {
+                bind_colormap(p, g.colormap);
+            }
+            glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, g.segments.get());
+            glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(36 * g.count));
+        }
+        // Spheres: point sprites, then quads for those too large for one.
+        const GLuint points = points_for(mode).get();
+        const GLuint quads = quads_for(mode).get();
+        const GLuint classify = classify_program.get();
+        glBindTextureUnit(0, sprite.get());
+        for (std::size_t b = 0; b < batches.size(); ++b) {
+            const auto& g = batches[b];
+            if (!g.has_opaque) {
+                continue;
+            }
+            for (const auto& chunk : g.chunks) {
+                glUseProgram(points);
+                batch_uniforms(points, b, g, chunk, 0);
+                glBindVertexArray(chunk.vertex_array.get());
+                glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(chunk.count));
+
+                if (large_capacity < chunk.count) {
+                    large_capacity = chunk.count;
+                    large_list = gl::make_buffer(large_capacity * sizeof(std::uint32_t), nullptr);
+                }
+                const std::uint32_t reset[4] = {0, 1, 0, 0};
+                glNamedBufferSubData(command.get(), 0, sizeof reset, reset);
+                glUseProgram(classify);
+                batch_uniforms(classify, b, g, chunk, 0);
+                uniform(classify, "u_count", static_cast<unsigned>(chunk.count));
+                glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, large_list.get());
+                glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, command.get());
+                glDispatchCompute(static_cast<GLuint>((chunk.count + 63) / 64), 1, 1);
+                glMemoryBarrier(GL_COMMAND_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
+                glUseProgram(quads);
+                batch_uniforms(quads, b, g, chunk, 0);
+                uniform(quads, "u_order_first", 0u);
+                glBindBuffer(GL_DRAW_INDIRECT_BUFFER, command.get());
+                glBindVertexArray(dummy_vertex_array());
+                glDrawArraysIndirect(GL_TRIANGLES, nullptr);
+                glBindBuffer(GL_DRAW_INDIRECT_BUFFER, 0);
+            }
+        }
+        gl::check_gl("drawing the opaque geometry");
+    }
+
+    GLuint dummy_vertex_array() {
+        if (empty_vertex_array.get() == 0) {
+            GLuint v = 0;
+            glCreateVertexArrays(1, &v);
+            empty_vertex_array = gl::VertexArray(v);
+        }
+        return empty_vertex_array.get();
+    }
+    gl::VertexArray empty_vertex_array;
+
+    void draw_translucent(std::string_view mode, const CameraFrame& f) {
+        const auto start = std::chrono::steady_clock::now();
+        const bool ortho = f.projection == Projection::orthographic;
+        auto key_of = [&](const glm::vec3& p) {
+            return ortho ? glm::dot(p - f.eye, f.forward) : glm::length(p - f.eye);
+        };
+        std::vector<SortedItem> items;
+        for (std::size_t b = 0; b < batches.size(); ++b) {
+            const auto& g = batches[b];
+            if (!g.has_translucent) {
+                continue;
+            }
+            const auto& spheres = scene->particles[b].spheres;
+            for (std::size_t c = 0; c < g.chunks.size(); ++c) {
+                const auto& chunk = g.chunks[c];
+                const std::size_t at = items.size();
+                items.resize(at + chunk.count);
+                tbb::parallel_for(std::size_t{0}, chunk.count, [&](std::size_t k) {
+                    const std::size_t i = chunk.first + k;
+                    const float a = g.opacity_mode == 1 ? g.item_opacity[i] : g.opacity;
+                    items[at + k] = {a > 0.0f && a < 1.0f ? key_of(glm::vec3(spheres[i])) : -1.0f,
+                                     static_cast<std::uint32_t>((b << 16) | c),
+                                     static_cast<std::uint32_t>(k)};
+                });
+            }
+        }
+        for (std::size_t m = 0; m < meshes.size(); ++m) {
+            const auto& g = meshes[m];
+            if (g.triangles == 0 || shading::is_opaque(g.opacity) || g.opacity <= 0.0f) {
+                continue;
+            }
+            for (std::size_t t = 0; t < g.triangles; ++t) {
+                items.push_back({key_of(g.centroids[t]), kMeshOwner | static_cast<std::uint32_t>(m),
+                                 static_cast<std::uint32_t>(t)});
+            }
+        }
+        // Items of opacity 0 or 1 drop out (key -1); the rest far to near.
+        items.erase(std::remove_if(items.begin(), items.end(),
+                                   [](const SortedItem& s) { return s.key < 0.0f; }),
+                    items.end());
+        tbb::parallel_sort(items.begin(), items.end(),
+                           [](const SortedItem& a, const SortedItem& b) {
+                               return a.key != b.key       ? a.key > b.key
+                                      : a.owner != b.owner ? a.owner < b.owner
+                                                           : a.local < b.local;
+                           });
+        sort_seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        if (items.empty()) {
+            return;
+        }
+        ensure_order_capacity(items.size());
+        std::vector<std::uint32_t> locals(items.size());
+        std::vector<std::uint32_t> elements(3 * items.size(), 0);
+        tbb::parallel_for(std::size_t{0}, items.size(), [&](std::size_t k) {
+            locals[k] = items[k].local;
+            if ((items[k].owner & kMeshOwner) != 0) {
+                const auto& tri = meshes[items[k].owner & ~kMeshOwner].indices[items[k].local];
+                elements[3 * k] = tri.x;
+                elements[3 * k + 1] = tri.y;
+                elements[3 * k + 2] = tri.z;
+            }
+        });
+        glNamedBufferSubData(order.get(), 0,
+                             static_cast<GLsizeiptr>(locals.size() * sizeof(std::uint32_t)),
+                             locals.data());
+        glNamedBufferSubData(sorted_elements.get(), 0,
+                             static_cast<GLsizeiptr>(elements.size() * sizeof(std::uint32_t)),
+                             elements.data());
+
+        glEnablei(GL_BLEND, 0);
+        glBlendFuncSeparatei(0, GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE,
+                             GL_ONE_MINUS_SRC_ALPHA);
+        glDepthMask(GL_FALSE);
+        glColorMaski(1, GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+        glColorMaski(2, GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, order.get());
+        const GLuint quads = quads_for(mode).get();
+        glBindTextureUnit(0, sprite.get());
+        // Runs of consecutive items of one chunk or one mesh, one draw each.
+        for (std::size_t first = 0; first < items.size();) {
+            std::size_t end = first + 1;
+            while (end < items.size() && items[end].owner == items[first].owner) {
+                ++end;
+            }
+            const auto owner = items[first].owner;
+            const auto count = static_cast<GLsizei>(end - first);
+            if ((owner & kMeshOwner) != 0) {
+                const std::size_t m = owner & ~kMeshOwner;
+                const auto& g = meshes[m];
+                const GLuint p = mesh_program.get();
+                glUseProgram(p);
+                uniform(p, "u_object", static_cast<unsigned>(scene->object_of_mesh(m)));
+                uniform(p, "u_sorted", 1);
+                uniform(p, "u_order_first", static_cast<unsigned>(first));
+                uniform(p, "u_mesh_opacity", g.opacity);
+                glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, g.triangle_data.get());
+                glVertexArrayElementBuffer(g.vertex_array.get(), sorted_elements.get());
+                glBindVertexArray(g.vertex_array.get());
+                glDrawElements(GL_TRIANGLES, 3 * count, GL_UNSIGNED_INT,
+                               reinterpret_cast<const void*>(3 * first * sizeof(std::uint32_t)));
+            } else {
+                const std::size_t b = owner >> 16;
+                const auto& g = batches[b];
+                const auto& chunk = g.chunks[owner & 0xffffu];
+                glUseProgram(quads);
+                batch_uniforms(quads, b, g, chunk, 1);
+                uniform(quads, "u_order_first", static_cast<unsigned>(first));
+                glBindVertexArray(dummy_vertex_array());
+                glDrawArrays(GL_TRIANGLES, 0, 6 * count);
+            }
+            first = end;
+        }
+        glDisablei(GL_BLEND, 0);
+        glDepthMask(GL_TRUE);
+        glColorMaski(1, GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+        glColorMaski(2, GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+        gl::check_gl("drawing the translucent geometry");
+    }
+
+    void draw_frame(const Camera& camera, const RenderSettings& settings) {
+        if (scene == nullptr) {
+            throw ValueError("render() before set_scene(): the OpenGL backend has no scene");
+        }
+        if (settings.quality == Quality::reference) {
+            throw ValueError(
+                "the opengl backend draws interactive quality only; reference quality (shadows, "
+                "ambient occlusion, antialiasing) is the embree backend's");
+        }
+        const std::string mode = settings.mode.empty() ? std::string("exact") : settings.mode;
+        if (std::find(kModes.begin(), kModes.end(), mode) == kModes.end()) {
+            throw ValueError(
+                fmt::format("unknown opengl mode '{}'; valid: sprite, flat, exact", settings.mode));
+        }
+        if (settings.width <= 0 || settings.height <= 0) {
+            throw ValueError(fmt::format("an image of {}×{} pixels cannot be drawn", settings.width,
+                                         settings.height));
+        }
+        context.make_current();
+        resize_targets(settings.width, settings.height);
+        frame_uniforms(camera, settings.width, settings.height);
+        glBindFramebuffer(GL_FRAMEBUFFER, fbo.get());
+        glViewport(0, 0, settings.width, settings.height);
+        const auto& bg = scene->background;
+        const GLfloat clear_color[4] = {bg.x, bg.y, bg.z, 0.0f};
+        const GLfloat clear_depth[4] = {std::numeric_limits<float>::infinity(), 0, 0, 0};
+        const GLuint clear_id[4] = {0, 0, 0, 0};
+        const GLfloat clear_z = 0.0f;  // reversed depth: 0 is infinitely far
+        glClearNamedFramebufferfv(fbo.get(), GL_COLOR, 0, clear_color);
+        glClearNamedFramebufferfv(fbo.get(), GL_COLOR, 1, clear_depth);
+        glClearNamedFramebufferuiv(fbo.get(), GL_COLOR, 2, clear_id);
+        glClearNamedFramebufferfv(fbo.get(), GL_DEPTH, 0, &clear_z);
+        glEnable(GL_DEPTH_TEST);
+        glDepthFunc(GL_GREATER);
+        glDisable(GL_CULL_FACE);
+        draw_opaque(mode);
+        draw_translucent(mode, camera_frame(camera, settings.width, settings.height));
+    }
+
+    void read_back(Framebuffer& out) {
+        const int w = width;
+        const int h = height;
+        out.resize(w, h);
+        const auto n = out.pixel_count();
+        std::vector<float> color(4 * n);
+        std::vector<float> depth(n);
+        std::vector<std::uint32_t> ids(4 * n);
+        glPixelStorei(GL_PACK_ALIGNMENT, 1);
+        glNamedFramebufferReadBuffer(fbo.get(), GL_COLOR_ATTACHMENT0);
+        glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, color.data());
+        glNamedFramebufferReadBuffer(fbo.get(), GL_COLOR_ATTACHMENT1);
+        glReadPixels(0, 0, w, h, GL_RED, GL_FLOAT, depth.data());
+        glNamedFramebufferReadBuffer(fbo.get(), GL_COLOR_ATTACHMENT2);
+        glReadPixels(0, 0, w, h, GL_RGBA_INTEGER, GL_UNSIGNED_INT, ids.data());
+        gl::check_gl("reading the framebuffer back");
+        const std::size_t particle_objects = scene->particles.size();
+        tbb::parallel_for(0, h, [&](int y) {
+            const auto src_row = static_cast<std::size_t>(h - 1 - y) * static_cast<std::size_t>(w);
+            const auto dst_row = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
+            std::memcpy(&out.rgba[4 * dst_row], &color[4 * src_row], 4 * w * sizeof(float));
+            for (int x = 0; x < w; ++x) {
+                const std::size_t s = src_row + static_cast<std::size_t>(x);
+                const std::size_t d = dst_row + static_cast<std::size_t>(x);
+                const std::uint32_t object = ids[4 * s];
+                out.object[d] = object;
+                out.depth[d] =
+                    object == kNoObject ? std::numeric_limits<float>::infinity() : depth[s];
+                if (object == kNoObject) {
+                    out.id[d] = 0;
+                } else if (object <= particle_objects) {
+                    out.id[d] = scene->particles[object - 1].id(ids[4 * s + 1]);
+                } else {
+                    out.id[d] = ids[4 * s + 1];
+                }
+            }
+        });
+        out.scene_diagonal = bounds.diagonal();
+    }
+};
+
+OpenGLRenderer::OpenGLRenderer() : impl_(std::make_unique<Impl>()) {}
+OpenGLRenderer::~OpenGLRenderer() {
+    // The GL objects go first, in this renderer's context (another may be current).
+    try {
+        impl_->context.make_current();
+    } catch (const Error&) {
+        // Nothing to free into: the context is gone.
+    }
+}
+
+Capabilities OpenGLRenderer::capabilities() const {
+    Capabilities c;
+    c.exact_spheres = true;
+    c.transparency = true;
+    c.id_buffer = true;
+    return c;
+}
+
+void OpenGLRenderer::set_scene(const Scene& scene) {
+    scene.validate();
+    auto& m = *impl_;
+    m.context.make_current();
+    const auto start = std::chrono::steady_clock::now();
+    m.scene = &scene;
+    m.bounds = scene.bounds();
+    m.batches.clear();
+    m.meshes.clear();
+    m.tubes.clear();
+    if (scene.particles.size() >= (1u << 15)) {
+        throw ValueError("the opengl backend draws at most 32767 particle batches");
+    }
+    for (const auto& batch : scene.particles) {
+        m.batches.push_back(gl::upload_particles(batch, gl::kChunkParticles));
+        if (m.batches.back().chunks.size() > 0xffffu) {
+            throw ValueError(fmt::format("particle batch '{}' is too large", batch.name));
+        }
+    }
+    for (const auto& mesh : scene.meshes) {
+        GpuMesh g;
+        g.triangles = mesh.triangles.size();
+        g.opacity = mesh.opacity;
+        g.indices = mesh.triangles;
+        const ColorMap* map = mesh.coloring.scalar.empty()
+                                  ? nullptr
+                                  : &ColorMap::named(mesh.coloring.mapping.colormap);
+        std::vector<glm::vec4> data(2 * g.triangles);
+        g.centroids.resize(g.triangles);
+        for (std::size_t t = 0; t < g.triangles; ++t) {
+            const auto& tri = mesh.triangles[t];
+            const glm::vec3 a = mesh.vertices[tri.x];
+            const glm::vec3 b = mesh.vertices[tri.y];
+            const glm::vec3 c = mesh.vertices[tri.z];
+            const glm::vec3 cross = glm::cross(b - a, c - a);
+            const float len = glm::length(cross);
+            data[2 * t] = glm::vec4(len > 0.0f ? cross / len : glm::vec3(0, 0, 1), 0.0f);
+            data[2 * t + 1] = glm::vec4(shading::item_color(mesh.coloring, map, t), 0.0f);
+            g.centroids[t] = (a + b + c) / 3.0f;
+        }
+        g.vertices =
+            gl::make_buffer(mesh.vertices.size() * sizeof(glm::vec3), mesh.vertices.data());
+        g.elements =
+            gl::make_buffer(mesh.triangles.size() * sizeof(glm::uvec3), mesh.triangles.data());
+        g.triangle_data = gl::make_buffer(data.size() * sizeof(glm::vec4), data.data());
+        g.gpu_bytes = mesh.vertices.size() * sizeof(glm::vec3) +
+                      mesh.triangles.size() * sizeof(glm::uvec3) + data.size() * sizeof(glm::vec4);
+        GLuint vao = 0;
+        glCreateVertexArrays(1, &vao);
+        g.vertex_array = gl::VertexArray(vao);
+        glVertexArrayVertexBuffer(vao, 0, g.vertices.get(), 0, sizeof(glm::vec3));
+        glEnableVertexArrayAttrib(vao, 0);
+        glVertexArrayAttribFormat(vao, 0, 3, GL_FLOAT, GL_FALSE, 0);
+        glVertexArrayAttribBinding(vao, 0, 0);
+        m.meshes.push_back(std::move(g));
+    }
+    for (const auto& set : scene.tubes) {
+        GpuTubes g;
+        const auto& col = set.coloring;
+        g.color_mode = !col.colors.empty() ? 1 : !col.scalar.empty() ? 0 : 2;
+        g.color = col.color;
+        g.colormap = col.mapping.colormap;
+        g.lo = col.mapping.lo;
+        g.hi = col.mapping.hi;
+        std::vector<glm::vec4> segments;
+        for (std::size_t line = 0; line < set.line_count(); ++line) {
+            for (std::uint32_t i = set.line_starts[line]; i + 1 < set.line_starts[line + 1]; ++i) {
+                auto at = [&](std::uint32_t k) {
+                    return g.color_mode == 1   ? glm::vec4(col.colors[k], 0.0f)
+                           : g.color_mode == 0 ? glm::vec4(col.scalar[k], 0.0f, 0.0f, 0.0f)
+                                               : glm::vec4(0.0f);
+                };
+                const auto line_bits = static_cast<std::uint32_t>(line);
+                float line_float = 0.0f;
+                std::memcpy(&line_float, &line_bits, sizeof line_float);
+                segments.emplace_back(set.points[i], set.radius);
+                segments.emplace_back(set.points[i + 1], line_float);
+                segments.push_back(at(i));
+                segments.push_back(at(i + 1));
+            }
+        }
+        g.count = segments.size() / 4;
+        g.segments = gl::make_buffer(segments.size() * sizeof(glm::vec4), segments.data());
+        m.tubes.push_back(std::move(g));
+    }
+    glFinish();
+    gl::check_gl("uploading the scene");
+    m.upload_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+void OpenGLRenderer::render(const Camera& camera, const RenderSettings& settings,
+                            Framebuffer& out) {
+    impl_->draw_frame(camera, settings);
+    impl_->read_back(out);
+}
+
+void OpenGLRenderer::draw(const Camera& camera, const RenderSettings& settings) {
+    impl_->draw_frame(camera, settings);
+    glFinish();
+}
+
+OpenGLStats OpenGLRenderer::stats() const {
+    OpenGLStats s;
+    s.context = impl_->context.description();
+    for (const auto& b : impl_->batches) {
+        s.particle_gpu_bytes += b.gpu_bytes;
+    }
+    if (impl_->scene != nullptr) {
+        for (const auto& b : impl_->scene->particles) {
+            s.particles += b.size();
+        }
+    }
+    s.gpu_bytes = s.particle_gpu_bytes;
+    for (const auto& m : impl_->meshes) {
+        s.gpu_bytes += m.gpu_bytes;
+    }
+    for (const auto& t : impl_->tubes) {
+        s.gpu_bytes += t.count * 4 * sizeof(glm::vec4);
+    }
+    s.upload_seconds = impl_->upload_seconds;
+    s.sort_seconds = impl_->sort_seconds;
+    return s;
+}
+
+}  // namespace granary::render

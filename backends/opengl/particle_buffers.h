@@ -1,0 +1,47 @@
+#pragma once
+// Particle batches on the GPU, in chunks of at most a few million particles so that no single
+// buffer grows with the run: 16 bytes a particle (x y z float32, radius as a float16 fraction of
+// the batch's largest radius, colour map t as unorm16), plus per-item colours (12 bytes) or
+// opacities (4 bytes) only for batches that have them.
+
+#include <cstddef>
+#include <vector>
+
+#include "backends/opengl/gl_program.h"
+#include "backends/scene.h"
+
+namespace granary::render::gl {
+
+/// Particles per chunk: 4 Mi × 16 bytes = 64 MiB buffers.
+inline constexpr std::size_t kChunkParticles = std::size_t{1} << 22;
+
+struct ParticleChunk {
+    std::size_t first = 0;  ///< index of its first particle in the batch
+    std::size_t count = 0;
+    Buffer packed;
+    Buffer colors;   ///< only with per-item colours
+    Buffer opacity;  ///< only with per-item opacity
+    VertexArray vertex_array;
+};
+
+struct GpuParticleBatch {
+    std::vector<ParticleChunk> chunks;
+    int color_mode = 0;  ///< 0: scalar through the map, 1: per-item colour, 2: one colour
+    glm::vec3 color{0.8f};
+    float radius_scale = 1.0f;
+    int opacity_mode = 0;  ///< 0: one opacity, 1: per item
+    float opacity = 1.0f;
+    /// Per-item opacity as uploaded (sorting needs it on the CPU); empty with one opacity.
+    std::vector<float> item_opacity;
+    bool has_opaque = false;
+    bool has_translucent = false;
+    std::size_t gpu_bytes = 0;
+};
+
+/// Packs and uploads `batch` (validated) with `map` its colour map (null without a scalar).
+GpuParticleBatch upload_particles(const ParticleBatch& batch, std::size_t chunk_particles);
+
+/// The packed word of a particle: radius / scale as float16 (low half), t as unorm16 (high).
+std::uint32_t pack_radius_and_t(float radius, float scale, float t);
+
+}  // namespace granary::render::gl

@@ -34,6 +34,10 @@ namespace {
 
 constexpr std::array<std::string_view, 3> kModes = {"sprite", "flat", "exact"};
 constexpr int kSpriteSize = 64;
+// The compute rasteriser takes spheres whose bounds cover at most this many pixels (one
+// invocation walks them all); larger ones are drawn as quads.
+constexpr float kLargestComputeArea = 4096.0f;
+constexpr int kTile = 8;  // tiles.glsl's
 
 // std140 layout of `Frame` in common.glsl.
 struct FrameBlock {
@@ -106,8 +110,9 @@ struct OpenGLRenderer::Impl {
     double sort_seconds = 0.0;
 
     // Programs by mode: points, quads; and the shared ones.
-    std::map<std::string, Program> point_programs, quad_programs;
-    Program classify_program, mesh_program, tube_program;
+    std::map<std::string, Program> point_programs, quad_programs, tile_shade_programs;
+    Program classify_program, mesh_program, tube_program, tile_count_program, tile_scan_program,
+        tile_fill_program, depth_program;
 
     Buffer frame_block = gl::make_buffer(sizeof(FrameBlock), nullptr, GL_DYNAMIC_STORAGE_BIT);
     Buffer dummy = gl::make_buffer(16, nullptr);
@@ -120,6 +125,10 @@ struct OpenGLRenderer::Impl {
 
     gl::Framebuffer fbo;
     gl::Texture color_target, depth_target, id_target, depth_buffer;
+    // The compute rasteriser's tiles: counts, list offsets (and the total), the lists.
+    Buffer tile_counts, tile_offsets, tile_list;
+    std::size_t tile_capacity = 0;
+    int tiles_x = 0, tiles_y = 0;
     int width = 0, height = 0;
 
     Impl() {
@@ -141,6 +150,16 @@ struct OpenGLRenderer::Impl {
                                           {GL_FRAGMENT_SHADER, {"common.glsl", "mesh.frag"}}});
         tube_program = gl::build_program({{GL_VERTEX_SHADER, {"common.glsl", "tube.vert"}},
                                           {GL_FRAGMENT_SHADER, {"common.glsl", "tube.frag"}}});
+        auto tiles = [](const char* file) {
+            return gl::build_program(
+                {{GL_COMPUTE_SHADER, {"common.glsl", "particle.glsl", "tiles.glsl", file}}});
+        };
+        tile_count_program = tiles("tile_count.comp");
+        tile_scan_program = tiles("tile_scan.comp");
+        tile_fill_program = tiles("tile_fill.comp");
+        depth_program =
+            gl::build_program({{GL_VERTEX_SHADER, {"common.glsl", "fullscreen.vert"}},
+                               {GL_FRAGMENT_SHADER, {"common.glsl", "depth_from_eye.frag"}}});
         gl::check_gl("building the shaders");
     }
 
@@ -150,6 +169,16 @@ struct OpenGLRenderer::Impl {
             p = gl::build_program(
                 {{GL_VERTEX_SHADER, {"common.glsl", "particle.glsl", "sphere_points.vert"}},
                  {GL_FRAGMENT_SHADER, {"common.glsl", "particle.glsl", "sphere.frag"}}},
+                mode_define(mode));
+        }
+        return p;
+    }
+    const Program& tile_shade_for(std::string_view mode) {
+        auto& p = tile_shade_programs[std::string(mode)];
+        if (p.get() == 0) {
+            p = gl::build_program(
+                {{GL_COMPUTE_SHADER,
+                  {"common.glsl", "particle.glsl", "tiles.glsl", "tile_shade.comp"}}},
                 mode_define(mode));
         }
         return p;
@@ -199,6 +228,13 @@ struct OpenGLRenderer::Impl {
         depth_target = make(GL_R32F);
         id_target = make(GL_RGBA32UI);
         depth_buffer = make(GL_DEPTH_COMPONENT32F);
+        tiles_x = (w + kTile - 1) / kTile;
+        tiles_y = (h + kTile - 1) / kTile;
+        const auto tiles = static_cast<std::size_t>(tiles_x) * static_cast<std::size_t>(tiles_y);
+        tile_counts =
+            gl::make_buffer(tiles * sizeof(std::uint32_t), nullptr, GL_DYNAMIC_STORAGE_BIT);
+        tile_offsets =
+            gl::make_buffer((tiles + 1) * sizeof(std::uint32_t), nullptr, GL_DYNAMIC_STORAGE_BIT);
         GLuint f = 0;
         glCreateFramebuffers(1, &f);
         fbo = gl::Framebuffer(f);
@@ -309,6 +345,79 @@ struct OpenGLRenderer::Impl {
         update_sprite(scene->lights, f);
     }
 
+    // The compute rasteriser over every opaque sphere the quad path left, chunk by chunk, on top
+    // of what is already drawn: bin the spheres into 8 × 8 tiles (count, scan, fill), then one
+    // work group per tile finds each pixel's nearest sphere and shades it (tile_shade.comp).
+    void rasterise_small_spheres(std::string_view mode) {
+        const GLuint shade = tile_shade_for(mode).get();
+        glMemoryBarrier(GL_FRAMEBUFFER_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+        glBindImageTexture(0, color_target.get(), 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA32F);
+        glBindImageTexture(1, depth_target.get(), 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32F);
+        glBindImageTexture(2, id_target.get(), 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA32UI);
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 11, tile_counts.get());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 12, tile_offsets.get());
+        const auto tiles = static_cast<std::size_t>(tiles_x) * static_cast<std::size_t>(tiles_y);
+        for (std::size_t b = 0; b < batches.size(); ++b) {
+            const auto& g = batches[b];
+            if (!g.has_opaque) {
+                continue;
+            }
+            for (const auto& chunk : g.chunks) {
+                const auto groups = static_cast<GLuint>((chunk.count + 63) / 64);
+                const std::uint32_t zero = 0;
+                glClearNamedBufferData(tile_counts.get(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT,
+                                       &zero);
+                for (const GLuint p : {tile_count_program.get(), tile_scan_program.get(),
+                                       tile_fill_program.get(), shade}) {
+                    batch_uniforms(p, b, g, chunk, 0);
+                    uniform(p, "u_count", static_cast<unsigned>(chunk.count));
+                    uniform(p, "u_largest_area", kLargestComputeArea);
+                }
+                glUseProgram(tile_count_program.get());
+                glDispatchCompute(groups, 1, 1);
+                glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+                glUseProgram(tile_scan_program.get());
+                glDispatchCompute(1, 1, 1);
+                glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+                // The lists' total decides their buffer: one small read back per chunk.
+                std::uint32_t total = 0;
+                glGetNamedBufferSubData(tile_offsets.get(),
+                                        static_cast<GLintptr>(tiles * sizeof(std::uint32_t)),
+                                        sizeof total, &total);
+                if (total > tile_capacity || tile_list.get() == 0) {
+                    tile_capacity = std::max<std::size_t>(total + total / 2, 1024);
+                    tile_list = gl::make_buffer(tile_capacity * sizeof(std::uint32_t), nullptr);
+                }
+                glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 13, tile_list.get());
+                uniform(tile_fill_program.get(), "u_capacity",
+                        static_cast<unsigned>(tile_capacity));
+                glUseProgram(tile_fill_program.get());
+                glDispatchCompute(groups, 1, 1);
+                glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+                glUseProgram(shade);
+                glDispatchCompute(static_cast<GLuint>(tiles_x), static_cast<GLuint>(tiles_y), 1);
+                glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+            }
+        }
+        glMemoryBarrier(GL_FRAMEBUFFER_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT |
+                        GL_TEXTURE_FETCH_BARRIER_BIT);
+        depth_from_spheres_pending = true;
+    }
+    bool depth_from_spheres_pending = false;
+
+    // The depth buffer where the compute rasteriser drew, before translucent geometry.
+    void depth_from_spheres() {
+        glUseProgram(depth_program.get());
+        glBindImageTexture(1, depth_target.get(), 0, GL_FALSE, 0, GL_READ_ONLY, GL_R32F);
+        glDepthFunc(GL_ALWAYS);
+        glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+        glBindVertexArray(dummy_vertex_array());
+        glDrawArrays(GL_TRIANGLES, 0, 3);
+        glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+        glDepthFunc(GL_GREATER);
+        depth_from_spheres_pending = false;
+    }
+
     void draw_opaque(std::string_view mode) {
         glDisable(GL_BLEND);
         glDepthMask(GL_TRUE);
@@ -349,7 +458,9 @@ struct OpenGLRenderer::Impl {
             glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, g.segments.get());
             glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(36 * g.count));
         }
-        // Spheres: point sprites, then quads for those too large for one.
+        // Spheres. Sprite mode: point sprites, and quads for those a point cannot draw. Exact
+        // and flat: quads for the large ones, the compute rasteriser for the rest.
+        const bool compute = mode != "sprite";
         const GLuint points = points_for(mode).get();
         const GLuint quads = quads_for(mode).get();
         const GLuint classify = classify_program.get();
@@ -360,11 +471,12 @@ struct OpenGLRenderer::Impl {
                 continue;
             }
             for (const auto& chunk : g.chunks) {
-                glUseProgram(points);
-                batch_uniforms(points, b, g, chunk, 0);
-                glBindVertexArray(chunk.vertex_array.get());
-                glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(chunk.count));
-
+                if (!compute) {
+                    glUseProgram(points);
+                    batch_uniforms(points, b, g, chunk, 0);
+                    glBindVertexArray(chunk.vertex_array.get());
+                    glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(chunk.count));
+                }
                 if (large_capacity < chunk.count) {
                     large_capacity = chunk.count;
                     large_list = gl::make_buffer(large_capacity * sizeof(std::uint32_t), nullptr);
@@ -374,6 +486,8 @@ struct OpenGLRenderer::Impl {
                 glUseProgram(classify);
                 batch_uniforms(classify, b, g, chunk, 0);
                 uniform(classify, "u_count", static_cast<unsigned>(chunk.count));
+                uniform(classify, "u_compute", compute ? 1 : 0);
+                uniform(classify, "u_largest_area", kLargestComputeArea);
                 glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, large_list.get());
                 glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, command.get());
                 glDispatchCompute(static_cast<GLuint>((chunk.count + 63) / 64), 1, 1);
@@ -386,6 +500,9 @@ struct OpenGLRenderer::Impl {
                 glDrawArraysIndirect(GL_TRIANGLES, nullptr);
                 glBindBuffer(GL_DRAW_INDIRECT_BUFFER, 0);
             }
+        }
+        if (compute) {
+            rasterise_small_spheres(mode);
         }
         gl::check_gl("drawing the opaque geometry");
     }
@@ -450,6 +567,9 @@ struct OpenGLRenderer::Impl {
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         if (items.empty()) {
             return;
+        }
+        if (depth_from_spheres_pending) {
+            depth_from_spheres();
         }
         ensure_order_capacity(items.size());
         std::vector<std::uint32_t> locals(items.size());
@@ -555,6 +675,7 @@ struct OpenGLRenderer::Impl {
         glEnable(GL_DEPTH_TEST);
         glDepthFunc(GL_GREATER);
         glDisable(GL_CULL_FACE);
+        depth_from_spheres_pending = false;
         draw_opaque(mode);
         draw_translucent(mode, camera_frame(camera, settings.width, settings.height));
     }

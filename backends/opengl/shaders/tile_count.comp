@@ -1,0 +1,17 @@
+// Counts, per 8 × 8 tile, the small opaque spheres of the chunk whose pixels reach into it.
+layout(local_size_x = 64) in;
+
+void main() {
+    const uint i = gl_GlobalInvocationID.x;
+    ivec2 lo;
+    ivec2 hi;
+    if (i >= u_count || !sphere_pixels(i, lo, hi)) {
+        return;
+    }
+    const int nx = tiles_x();
+    for (int ty = lo.y / kTile; ty <= hi.y / kTile; ++ty) {
+        for (int tx = lo.x / kTile; tx <= hi.x / kTile; ++tx) {
+            atomicAdd(tile_count[ty * nx + tx], 1u);
+        }
+    }
+}

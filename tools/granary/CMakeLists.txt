@@ -10,6 +10,7 @@ add_executable(granary
     pathlines_command.cpp
     export_command.cpp
     compare_command.cpp
+    compare_report.cpp
     render_command.cpp
 )
 target_link_libraries(granary PRIVATE granary_generate granary_converters granary_store granary_pathlines granary_surfaces granary_vtk_xml granary_image granary_render granary_backends granary_store_scene granary_vtp_reader granary_core CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -15,6 +15,7 @@
 #include "formats/image/exr_image.h"
 #include "formats/image/png_image.h"
 #include "tools/granary/command_table.h"
+#include "tools/granary/compare_report.h"
 
 namespace granary::cli {
 namespace {
@@ -62,36 +63,6 @@ nlohmann::json result_json(const CompareRequest& q, const render::CompareResult&
     return j;
 }
 
-const char* verdict(bool ok) {
-    return ok ? "ok" : "FAIL";
-}
-
-void print_table(const CompareRequest& q, const render::CompareResult& r) {
-    const auto& t = q.thresholds;
-    fmt::print("{} against {} (reference): {} x {} pixels, {} covered, scene size {:.4g}\n",
-               q.candidate, q.reference, r.width, r.height, r.covered_pixels, r.scene_size);
-    fmt::print("  {:<20} {:>12}   {:<14} {}\n", "id mismatch",
-               fmt::format("{:.3f} %", 100.0 * r.id_mismatch_share),
-               fmt::format("max {:.3g} %", 100.0 * t.max_id_mismatch),
-               verdict(r.id_mismatch_share <= t.max_id_mismatch));
-    fmt::print("  {:<20} {:>12.3e}   {:<14} {}\n", "depth error p99", r.depth_error_p99,
-               fmt::format("max {:.3g}", t.max_depth_p99),
-               verdict(r.depth_error_p99 <= t.max_depth_p99));
-    fmt::print("  {:<20} {:>12.3e}\n", "depth error max", r.depth_error_max);
-    fmt::print(
-        "  {:<20} {:>12}   {:<14} {}\n", "PSNR (sRGB)",
-        std::isfinite(r.psnr_db) ? fmt::format("{:.2f} dB", r.psnr_db) : std::string("identical"),
-        fmt::format("min {:.3g} dB", t.min_psnr_db), verdict(r.psnr_db >= t.min_psnr_db));
-    fmt::print("  {:<20} {:>12}   {:<14} {}\n", "off by > 5 codes",
-               fmt::format("{:.3f} %", 100.0 * r.off_5_share),
-               fmt::format("max {:.3g} %", 100.0 * t.max_off_5_share),
-               verdict(r.off_5_share <= t.max_off_5_share));
-    if (!q.diff.empty()) {
-        fmt::print("  diff picture         {}\n", q.diff);
-    }
-    fmt::print("{}\n", r.passed ? "passed" : "FAILED");
-}
-
 }  // namespace
 
 Action setup_compare(CLI::App& app) {
@@ -136,7 +107,7 @@ Action setup_compare(CLI::App& app) {
         if (q->json) {
             fmt::print("{}\n", result_json(*q, r).dump(2));
         } else {
-            print_table(*q, r);
+            print_compare_table(q->reference, q->candidate, q->diff, q->thresholds, r);
         }
         if (!r.passed) {
             for (const auto& f : r.failures) {

@@ -1,14 +1,21 @@
 // `granary demo`: the data set and summary that README's first command shows: the ribbon
 // blender generated as EnSight, converted into a store, and the pathlines of a few particles
-// written for ParaView and as CSV, and one step rendered with the Embree backend.
+// written for ParaView and as CSV, and one step rendered with the Embree backend and again with
+// the OpenGL backend's exact impostors, with the comparison of the two.
 #include <fmt/format.h>
 
 #include <memory>
 
+#include "backends/framebuffer_compare.h"
 #include "converters/ensight_to_store.h"
+#include "core/error.h"
+#include "core/log.h"
 #include "filters/pathlines/csv_sink.h"
 #include "filters/pathlines/vtp_sink.h"
+#include "formats/image/exr_image.h"
+#include "formats/image/png_image.h"
 #include "tools/granary/command_table.h"
+#include "tools/granary/compare_report.h"
 #include "tools/granary/generate_command.h"
 #include "tools/granary/render_command.h"
 #include "tools/granary/store_info.h"
@@ -18,7 +25,7 @@ namespace granary::cli {
 Action setup_demo(CLI::App& app) {
     auto out = std::make_shared<std::filesystem::path>("build/demo");
     app.add_option("out-dir", *out, "Folder for the demo data sets")->default_str("build/demo");
-    return [out]() {
+    return [out]() -> int {
         GenerateRequest request;
         request.case_name = "ribbon-blender";
         request.out_dir = *out / "ribbon-blender";
@@ -64,7 +71,31 @@ Action setup_demo(CLI::App& app) {
         frame.save_camera.clear();
         frame.colorbar = false;
         frame.output = (*out / "frame.exr").string();
-        return run_render(frame);
+        if (const int rc = run_render(frame); rc != kOk) {
+            return rc;
+        }
+        // The same frame through the GPU backend's exact impostors, held to the ray tracer's.
+        frame.backend = "opengl";
+        frame.mode = "exact";
+        frame.output = (*out / "frame-opengl.exr").string();
+        try {
+            if (const int rc = run_render(frame); rc != kOk) {
+                return rc;
+            }
+        } catch (const Error& e) {
+            log::warn("the opengl backend could not render here: {}", e.what());
+            return kOk;
+        }
+        const auto reference = (*out / "frame.exr").string();
+        const auto diff = (*out / "frame-opengl-diff.png").string();
+        const auto a = image::read_exr(reference);
+        const auto b = image::read_exr(frame.output);
+        const render::CompareThresholds thresholds;
+        const auto r = render::compare_framebuffers(a, b, thresholds);
+        image::write_png_rgb8(diff, a.width, a.height, render::diff_image_rgb8(a, b));
+        fmt::print("\nopengl (exact) against embree:\n");
+        print_compare_table(reference, frame.output, diff, thresholds, r);
+        return kOk;
     };
 }
 

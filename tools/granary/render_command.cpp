@@ -267,8 +267,14 @@ Action setup_render(CLI::App& app) {
     app.add_option("--steps", r->steps,
                    "A numbered sequence of steps FIRST:LAST: -o frame.png writes frame_0012.png…")
         ->excludes(step);
-    app.add_option("--backend", r->backend, "Renderer: embree (opengl with issue 6)");
-    app.add_option("--mode", r->mode, "Backend mode (embree: packets|single)");
+    app.add_option("--backend", r->backend,
+                   "Renderer: embree (CPU ray tracer, reference images) or opengl (GPU sphere "
+                   "impostors through headless EGL)")
+        ->capture_default_str();
+    app.add_option("--mode", r->mode,
+                   "Backend mode: embree packets|single; opengl sprite (textured point "
+                   "sprites), flat (exact shading, no depth correction) or exact (ray-cast "
+                   "spheres with true depth, the default)");
     app.add_option("--quality", r->quality,
                    "interactive (one ray a pixel) or reference (antialiased, shadows, ambient "
                    "occlusion)")

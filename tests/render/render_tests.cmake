@@ -3,3 +3,13 @@ granary_add_test(store_scene_test LABELS unit
     SOURCES render/store_scene_test.cpp
     LIBS granary_store_scene granary_surfaces granary_vtp_reader granary_converters
          granary_pathlines granary_generate granary_test_support)
+# Issue 6: the scenes and measures that hold the OpenGL backend to the Embree reference
+# (backend_agreement_test skips, naming why, while the opengl backend is absent).
+if(TARGET granary_embree)
+    granary_add_test(agreement_scenes_test LABELS unit
+        SOURCES render/agreement_scenes_test.cpp render/agreement_scenes.cpp
+        LIBS granary_backends granary_generate granary_image granary_test_support)
+    granary_add_test(backend_agreement_test LABELS unit
+        SOURCES render/backend_agreement_test.cpp render/agreement_scenes.cpp
+        LIBS granary_backends granary_generate granary_image granary_test_support)
+endif()

@@ -1,6 +1,8 @@
 // One sphere's fragment in each mode (MODE_SPRITE, MODE_FLAT, MODE_EXACT): exact coverage by
 // the pixel-centre ray in all three; exact shading in flat and exact; exact depth
-// (gl_FragDepth) only in exact, so flat and sprite keep early depth tests.
+// (gl_FragDepth) only in exact. Flat and sprite draw each sphere at its centre's depth: spheres
+// that do not overlap along a ray still come out in the right order, and they keep early
+// depth tests.
 flat in vec3 v_center;
 flat in float v_radius;
 flat in vec3 v_color;

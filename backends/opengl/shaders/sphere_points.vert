@@ -11,7 +11,7 @@ flat out float v_radius;
 flat out vec3 v_color;
 flat out float v_opacity;
 flat out uint v_index;
-flat out vec4 v_disc;  // window x y of the bounds' centre, radius in pixels, front eye depth
+flat out vec4 v_disc;  // window x y of the bounds' centre, radius in pixels, centre's eye depth
 
 void main() {
     const float r = particle_radius(in_word);
@@ -26,13 +26,13 @@ void main() {
         return;
     }
     const float size = point_size(h);
-    const float front = max(to_eye(in_center).z - r, frame.depth_range.x);
+    const float centre_depth = max(to_eye(in_center).z, frame.depth_range.x);
     v_center = in_center;
     v_radius = r;
     v_color = particle_color(in_word, in_color);
     v_opacity = a;
     v_index = uint(gl_VertexID);
-    v_disc = vec4((c * 0.5 + 0.5) * frame.extent.zw, 0.5 * (size - 2.0), front);
-    gl_Position = vec4(c, window_depth(front), 1.0);
+    v_disc = vec4((c * 0.5 + 0.5) * frame.extent.zw, 0.5 * (size - 2.0), centre_depth);
+    gl_Position = vec4(c, window_depth(centre_depth), 1.0);
     gl_PointSize = size;
 }

@@ -40,15 +40,15 @@ void main() {
         gl_Position = vec4(2.0, 2.0, 2.0, 1.0);
         return;
     }
-    const float front = max(to_eye(center).z - r, frame.depth_range.x);
+    const float centre_depth = max(to_eye(center).z, frame.depth_range.x);
     v_center = center;
     v_radius = r;
     v_color = particle_color(p.w, item);
     v_opacity = a;
     v_index = i;
     const vec2 half_px = h * 0.5 * frame.extent.zw;
-    v_disc = vec4((c * 0.5 + 0.5) * frame.extent.zw, max(half_px.x, half_px.y), front);
+    v_disc = vec4((c * 0.5 + 0.5) * frame.extent.zw, max(half_px.x, half_px.y), centre_depth);
     // A pixel more on each side for the rasteriser's rule.
     const vec2 pad = 2.0 / frame.extent.zw;
-    gl_Position = vec4(c + kCorner[gl_VertexID % 6] * (h + pad), window_depth(front), 1.0);
+    gl_Position = vec4(c + kCorner[gl_VertexID % 6] * (h + pad), window_depth(centre_depth), 1.0);
 }

@@ -51,7 +51,7 @@ void main() {
 #ifdef MODE_EXACT
             const float depth = t * cosine;
 #else
-            const float depth = to_eye(s.xyz).z - s.w;
+            const float depth = to_eye(s.xyz).z;
 #endif
             const uint i = staged_index[k];
             if (depth < best_depth || (depth == best_depth && best != 0xffffffffu && i < best)) {

@@ -1,0 +1,128 @@
+// The OpenGL backend held to the Embree reference on the six agreement scenes, at interactive
+// quality: "exact" impostors must meet compare_framebuffers' thresholds; "flat" and "sprite"
+// (no depth correction) must show the same particle as Embree wherever the pixel-centre ray is
+// not depth-ambiguous, and their other figures are reported. Skips, saying why, while the
+// opengl backend is not compiled in or no OpenGL context can be made.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "backends/registry.h"
+#include "core/error.h"
+#include "tests/render/agreement_scenes.h"
+#include "tests/support/scratch.h"
+
+namespace granary::testing {
+namespace {
+
+std::string lower(std::string s) {
+    std::transform(s.begin(), s.end(), s.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    return s;
+}
+
+// The registry's "backend 'opengl' is not available: …" when it is compiled out.
+bool not_compiled_in(const std::string& message) {
+    return lower(message).find("not available") != std::string::npos;
+}
+
+// A backend that cannot make a context says so ("no OpenGL context …", "EGL … context …").
+bool no_context(const std::string& message) {
+    const std::string m = lower(message);
+    return m.find("context") != std::string::npos &&
+           (m.find("opengl") != std::string::npos || m.find("egl") != std::string::npos);
+}
+
+void record(const AgreementReport& r) {
+    ::testing::Test::RecordProperty("scene", r.scene);
+    ::testing::Test::RecordProperty("mode", r.mode);
+    ::testing::Test::RecordProperty("id_mismatch_share",
+                                    std::to_string(r.compare.id_mismatch_share));
+    ::testing::Test::RecordProperty("depth_error_p99", std::to_string(r.compare.depth_error_p99));
+    ::testing::Test::RecordProperty("psnr_db", std::to_string(r.compare.psnr_db));
+    ::testing::Test::RecordProperty("off_5_share", std::to_string(r.compare.off_5_share));
+    ::testing::Test::RecordProperty("id_mismatch_outside_mask",
+                                    std::to_string(r.masked.mismatched_outside));
+    ::testing::Test::RecordProperty("covered_outside_mask",
+                                    std::to_string(r.masked.covered_outside));
+    std::printf("[agreement] %s\n", r.summary().c_str());
+}
+
+class BackendAgreement : public ::testing::TestWithParam<std::string> {
+  protected:
+    // The whole test: GTEST_SKIP returns from here, which ends the test.
+    void check(const std::string& mode, AgreementLevel level) {
+        std::unique_ptr<render::Renderer> gl;
+        try {
+            gl = render::create_renderer("opengl");
+        } catch (const Error& e) {
+            const bool absent =
+                dynamic_cast<const ValueError*>(&e) != nullptr && not_compiled_in(e.what());
+            if (!absent && !no_context(e.what())) {
+                throw;
+            }
+            GTEST_SKIP() << e.what();
+        }
+        const AgreementScene scene = agreement_scene(GetParam());
+        render::Framebuffer got;
+        try {
+            gl->set_scene(scene.scene);
+            got = render_agreement_scene(*gl, scene, mode);
+        } catch (const Error& e) {
+            // A backend may make its context lazily, on the first scene or render.
+            if (!no_context(e.what())) {
+                throw;
+            }
+            GTEST_SKIP() << e.what();
+        }
+        auto embree = render::create_renderer("embree");
+        embree->set_scene(scene.scene);
+        const render::Framebuffer reference = render_agreement_scene(*embree, scene, "");
+
+        ASSERT_EQ(got.width, scene.width);
+        ASSERT_EQ(got.height, scene.height);
+        EXPECT_NEAR(got.scene_diagonal, reference.scene_diagonal, 1e-5 * reference.scene_diagonal)
+            << "Framebuffer::scene_diagonal is the diagonal of Scene::bounds()";
+        const AgreementReport report = judge_agreement(scene, mode, reference, got, level);
+        record(report);
+        if (!report.passed()) {
+            std::string why;
+            for (const auto& f : report.failures) {
+                why += "\n  ";
+                why += f;
+            }
+            const auto dir = write_comparison_images(scratch_path("agreement"),
+                                                     scene.name + "-" + mode, reference, got);
+            ADD_FAILURE() << report.summary() << why << "\n  images (reference, rendered, diff) in "
+                          << dir.string();
+        }
+    }
+};
+
+TEST_P(BackendAgreement, Exact) {
+    // Ray-cast impostors: the same pixels as the ray tracer (for the translucent scene the
+    // colour may differ by the sort order of layers; IDs, depth and PSNR still hold).
+    check("exact", AgreementLevel::exact);
+}
+
+TEST_P(BackendAgreement, Flat) {
+    check("flat", AgreementLevel::impostor);
+}
+
+TEST_P(BackendAgreement, Sprite) {
+    check("sprite", AgreementLevel::impostor);
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, BackendAgreement, ::testing::ValuesIn(agreement_scene_names()),
+                         [](const ::testing::TestParamInfo<std::string>& p) {
+                             std::string name = p.param;
+                             std::replace(name.begin(), name.end(), '-', '_');
+                             return name;
+                         });
+
+}  // namespace
+}  // namespace granary::testing

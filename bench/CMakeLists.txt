@@ -30,3 +30,33 @@ if(TARGET granary_embree)
     target_link_libraries(render_bench PRIVATE granary_embree granary_render embree TBB::tbb)
     granary_target_warnings(render_bench)
 endif()
+
+# VTK's own sphere impostors (vtkPointGaussianMapper, vtkOpenGLSphereMapper) on the particles,
+# camera and size of the OpenGL backend: the baseline opengl_bench divides by. Debian's VTK 9.1
+# renders through GLX only, so this needs an X display (xvfb-run); X11 is asked directly so that
+# a missing display is an error, not VTK's abort.
+find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel RenderingCore
+    RenderingOpenGL2)
+find_package(X11 REQUIRED)
+add_library(granary_vtk_baseline STATIC vtk_sphere_baseline.cpp)
+target_include_directories(granary_vtk_baseline PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(granary_vtk_baseline PUBLIC granary_render glm::glm
+    PRIVATE VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore VTK::RenderingOpenGL2
+    X11::X11)
+vtk_module_autoinit(TARGETS granary_vtk_baseline MODULES ${VTK_LIBRARIES})
+granary_target_warnings(granary_vtk_baseline)
+
+add_executable(vtk_sphere_baseline vtk_sphere_baseline_main.cpp)
+target_link_libraries(vtk_sphere_baseline PRIVATE granary_vtk_baseline granary_render
+    granary_image VTK::RenderingCore VTK::RenderingOpenGL2)
+vtk_module_autoinit(TARGETS vtk_sphere_baseline MODULES ${VTK_LIBRARIES})
+granary_target_warnings(vtk_sphere_baseline)
+
+# The OpenGL backend's frames per second per mode, with VTK's impostors in the same run.
+if(TARGET granary_opengl)
+    add_executable(opengl_bench opengl_bench.cpp)
+    target_link_libraries(opengl_bench PRIVATE granary_opengl granary_backends granary_render
+        granary_vtk_baseline fmt::fmt)
+    vtk_module_autoinit(TARGETS opengl_bench MODULES ${VTK_LIBRARIES})
+    granary_target_warnings(opengl_bench)
+endif()

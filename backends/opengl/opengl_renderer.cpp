@@ -38,6 +38,8 @@ constexpr int kSpriteSize = 64;
 // invocation walks them all); larger ones are drawn as quads.
 constexpr float kLargestComputeArea = 4096.0f;
 constexpr int kTile = 8;  // tiles.glsl's
+// Colour map tables on the GPU: the linear colour of each value of a unorm16 t.
+constexpr std::size_t kColorMapEntries = 65536;
 
 // std140 layout of `Frame` in common.glsl.
 struct FrameBlock {
@@ -123,6 +125,20 @@ struct OpenGLRenderer::Impl {
     std::size_t order_capacity = 0;
     gl::Texture sprite;
 
+    // With profiling on, the frame waits for the GPU at the passes' boundaries and notes the
+    // time (GPU timestamp queries are not reliable on llvmpipe, which runs commands at flushes).
+    enum Mark { kStart, kRasterised, kBinned, kTilesShaded, kTranslucent, kMarks };
+    bool profiling = false;
+    std::array<std::chrono::steady_clock::time_point, kMarks> marks{};
+    std::array<bool, kMarks> marked{};
+    void mark(Mark m) {
+        if (profiling) {
+            glFinish();
+            marks[m] = std::chrono::steady_clock::now();
+            marked[m] = true;
+        }
+    }
+
     gl::Framebuffer fbo;
     gl::Texture color_target, depth_target, id_target, depth_buffer;
     // The compute rasteriser's tiles: counts, list offsets (and the total), the lists.
@@ -198,10 +214,12 @@ struct OpenGLRenderer::Impl {
         auto it = colormaps.find(name);
         if (it == colormaps.end()) {
             const auto& map = ColorMap::named(name);
-            std::vector<glm::vec4> entries;
-            for (const auto& e : map.table()) {
-                entries.emplace_back(e, 0.0f);
-            }
+            // Every value of the particles' 16-bit colour coordinate, decoded once here.
+            std::vector<glm::vec4> entries(kColorMapEntries);
+            tbb::parallel_for(std::size_t{0}, entries.size(), [&](std::size_t k) {
+                entries[k] = glm::vec4(
+                    map.sample_linear(static_cast<float>(k) / (kColorMapEntries - 1)), 0.0f);
+            });
             it = colormaps
                      .emplace(name,
                               gl::make_buffer(entries.size() * sizeof(glm::vec4), entries.data()))
@@ -363,7 +381,7 @@ struct OpenGLRenderer::Impl {
                 continue;
             }
             for (const auto& chunk : g.chunks) {
-                const auto groups = static_cast<GLuint>((chunk.count + 63) / 64);
+                const auto groups = static_cast<GLuint>((chunk.count + 255) / 256);
                 const std::uint32_t zero = 0;
                 glClearNamedBufferData(tile_counts.get(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT,
                                        &zero);
@@ -394,6 +412,7 @@ struct OpenGLRenderer::Impl {
                 glUseProgram(tile_fill_program.get());
                 glDispatchCompute(groups, 1, 1);
                 glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+                mark(kBinned);
                 glUseProgram(shade);
                 glDispatchCompute(static_cast<GLuint>(tiles_x), static_cast<GLuint>(tiles_y), 1);
                 glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
@@ -401,6 +420,7 @@ struct OpenGLRenderer::Impl {
         }
         glMemoryBarrier(GL_FRAMEBUFFER_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT |
                         GL_TEXTURE_FETCH_BARRIER_BIT);
+        mark(kTilesShaded);
         depth_from_spheres_pending = true;
     }
     bool depth_from_spheres_pending = false;
@@ -501,6 +521,7 @@ struct OpenGLRenderer::Impl {
                 glBindBuffer(GL_DRAW_INDIRECT_BUFFER, 0);
             }
         }
+        mark(kRasterised);
         if (compute) {
             rasterise_small_spheres(mode);
         }
@@ -676,8 +697,11 @@ struct OpenGLRenderer::Impl {
         glDepthFunc(GL_GREATER);
         glDisable(GL_CULL_FACE);
         depth_from_spheres_pending = false;
+        marked.fill(false);
+        mark(kStart);
         draw_opaque(mode);
         draw_translucent(mode, camera_frame(camera, settings.width, settings.height));
+        mark(kTranslucent);
     }
 
     void read_back(Framebuffer& out) {
@@ -828,6 +852,35 @@ void OpenGLRenderer::set_scene(const Scene& scene) {
     gl::check_gl("uploading the scene");
     m.upload_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+void OpenGLRenderer::set_profiling(bool on) {
+    impl_->profiling = on;
+}
+
+std::vector<std::pair<std::string, double>> OpenGLRenderer::last_frame_passes() const {
+    const auto& m = *impl_;
+    std::vector<std::pair<std::string, double>> out;
+    if (!m.marked[Impl::kStart] || !m.marked[Impl::kTranslucent]) {
+        return out;
+    }
+    auto ms = [&](int a, int b) {
+        return std::chrono::duration<double, std::milli>(m.marks[b] - m.marks[a]).count();
+    };
+    // The last chunk's binning ends at kBinned; a frame without the compute rasteriser has
+    // neither mark.
+    if (m.marked[Impl::kBinned]) {
+        out.emplace_back("rasterised (meshes, tubes, large spheres)",
+                         ms(Impl::kStart, Impl::kRasterised));
+        out.emplace_back("compute: binning + shading of all but the last chunk",
+                         ms(Impl::kRasterised, Impl::kBinned));
+        out.emplace_back("compute: shading (last chunk)", ms(Impl::kBinned, Impl::kTilesShaded));
+        out.emplace_back("translucent (sorted)", ms(Impl::kTilesShaded, Impl::kTranslucent));
+    } else {
+        out.emplace_back("rasterised (everything opaque)", ms(Impl::kStart, Impl::kRasterised));
+        out.emplace_back("translucent (sorted)", ms(Impl::kRasterised, Impl::kTranslucent));
+    }
+    return out;
 }
 
 void OpenGLRenderer::render(const Camera& camera, const RenderSettings& settings,

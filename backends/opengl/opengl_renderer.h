@@ -9,6 +9,8 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 #include "backends/renderer.h"
 
@@ -40,6 +42,11 @@ class OpenGLRenderer final : public Renderer {
     /// measuring frames per second.
     void draw(const Camera& camera, const RenderSettings& settings);
     [[nodiscard]] OpenGLStats stats() const;
+    /// Profiling makes each frame wait for the GPU after each pass (slower) so that
+    /// last_frame_passes() can say where the time went.
+    void set_profiling(bool on);
+    /// Milliseconds of the last profiled frame's passes, in order (empty if not profiled).
+    [[nodiscard]] std::vector<std::pair<std::string, double>> last_frame_passes() const;
 
   private:
     struct Impl;

@@ -16,7 +16,7 @@ layout(std140, binding = 0) uniform Frame {
 } frame;
 
 layout(std430, binding = 5) readonly buffer ColorMapTable {
-    vec4 colormap_entry[];  // sRGB, published table order
+    vec4 colormap_entry[];  // linear colour at t = k / (entries - 1)
 };
 uniform int u_colormap_entries;
 
@@ -111,18 +111,13 @@ float ramp(float v, float lo, float hi) {
     return isnan(t) ? 0.0 : clamp(t, 0.0, 1.0);
 }
 
-float srgb_to_linear(float c) {
-    return c <= 0.04045 ? c / 12.92 : pow((c + 0.055) / 1.055, 2.4);
-}
 
-// ColorMap::sample_linear: interpolate the sRGB entries, then decode.
+// ColorMap::sample_linear(t) for t on the 16-bit grid the particles store it on: the table
+// holds the linear colour of every grid value, computed on the CPU by sample_linear itself
+// (interpolated in sRGB, then decoded), so no shader decodes sRGB and every backend agrees.
 vec3 map_color(float t) {
     const int n = u_colormap_entries;
-    const float x = clamp(t, 0.0, 1.0) * float(n - 1);
-    const int i = min(int(floor(x)), n - 2);
-    const float f = x - float(i);
-    const vec3 srgb = mix(colormap_entry[i].rgb, colormap_entry[i + 1].rgb, f);
-    return vec3(srgb_to_linear(srgb.r), srgb_to_linear(srgb.g), srgb_to_linear(srgb.b));
+    return colormap_entry[int(round(clamp(t, 0.0, 1.0) * float(n - 1)))].rgb;
 }
 
 float highlight(vec3 n, vec3 l, vec3 v) {

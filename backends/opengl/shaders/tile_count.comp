@@ -1,5 +1,5 @@
 // Counts, per 8 × 8 tile, the small opaque spheres of the chunk whose pixels reach into it.
-layout(local_size_x = 64) in;
+layout(local_size_x = 256) in;
 
 void main() {
     const uint i = gl_GlobalInvocationID.x;

@@ -1,6 +1,6 @@
 // Writes each small opaque sphere of the chunk into the lists of the tiles it reaches; the list
 // capacity (u_capacity) was checked against the total the scan found.
-layout(local_size_x = 64) in;
+layout(local_size_x = 256) in;
 
 uniform uint u_capacity;
 

@@ -101,6 +101,7 @@ std::string mode_define(std::string_view mode) {
 
 struct OpenGLRenderer::Impl {
     gl::EglContext context;
+    std::size_t chunk_particles = gl::kChunkParticles;
     const Scene* scene = nullptr;
     std::vector<gl::GpuParticleBatch> batches;
     std::vector<GpuMesh> meshes;
@@ -745,7 +746,12 @@ struct OpenGLRenderer::Impl {
     }
 };
 
-OpenGLRenderer::OpenGLRenderer() : impl_(std::make_unique<Impl>()) {}
+OpenGLRenderer::OpenGLRenderer(std::size_t chunk_particles) : impl_(std::make_unique<Impl>()) {
+    if (chunk_particles == 0 || chunk_particles > (std::size_t{1} << 30)) {
+        throw ValueError(fmt::format("{} particles a chunk: 1 to 2^30 expected", chunk_particles));
+    }
+    impl_->chunk_particles = chunk_particles;
+}
 OpenGLRenderer::~OpenGLRenderer() {
     // The GL objects go first, in this renderer's context (another may be current).
     try {
@@ -777,7 +783,7 @@ void OpenGLRenderer::set_scene(const Scene& scene) {
         throw ValueError("the opengl backend draws at most 32767 particle batches");
     }
     for (const auto& batch : scene.particles) {
-        m.batches.push_back(gl::upload_particles(batch, gl::kChunkParticles));
+        m.batches.push_back(gl::upload_particles(batch, m.chunk_particles));
         if (m.batches.back().chunks.size() > 0xffffu) {
             throw ValueError(fmt::format("particle batch '{}' is too large", batch.name));
         }

@@ -314,7 +314,7 @@ struct OpenGLRenderer::Impl {
                     glm::normalize(u * frame.right + v * frame.up + w * view + 1e-6f * view);
                 const glm::vec3 dark = shading::shade(glm::vec3(0.0f), n, view, dirs, lights);
                 const glm::vec3 lit = shading::shade(glm::vec3(1.0f), n, view, dirs, lights);
-                const auto at = static_cast<std::size_t>(2 * (j * kSpriteSize + i));
+                const std::size_t at = 2 * static_cast<std::size_t>(j * kSpriteSize + i);
                 texels[at] = lit.x - dark.x;
                 texels[at + 1] = dark.x;
             }
@@ -641,8 +641,10 @@ struct OpenGLRenderer::Impl {
                 glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, g.triangle_data.get());
                 glVertexArrayElementBuffer(g.vertex_array.get(), sorted_elements.get());
                 glBindVertexArray(g.vertex_array.get());
-                glDrawElements(GL_TRIANGLES, 3 * count, GL_UNSIGNED_INT,
-                               reinterpret_cast<const void*>(3 * first * sizeof(std::uint32_t)));
+                // OpenGL takes the offset into the bound index buffer as a pointer.
+                const std::uintptr_t bytes = 3 * first * sizeof(std::uint32_t);
+                const auto* offset = reinterpret_cast<const void*>(bytes);  // NOLINT(*-int-to-ptr)
+                glDrawElements(GL_TRIANGLES, 3 * count, GL_UNSIGNED_INT, offset);
             } else {
                 const std::size_t b = owner >> 16;
                 const auto& g = batches[b];

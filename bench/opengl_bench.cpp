@@ -21,6 +21,7 @@
 #include "backends/framebuffer_compare.h"
 #include "backends/opengl/opengl_renderer.h"
 #include "backends/registry.h"
+#include "bench/bench_main.h"
 #include "bench/bench_report.h"
 #include "bench/bench_timing.h"
 #include "bench/random_bed.h"
@@ -86,12 +87,7 @@ int run(int argc, char** argv) {
     Settings s;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
-        auto value = [&]() -> std::string {
-            if (i + 1 >= argc) {
-                throw std::runtime_error(a + " needs a value");
-            }
-            return argv[++i];
-        };
+        auto value = [&] { return option_value(argc, argv, i); };
         if (a == "--sizes") {
             s.sizes.clear();
             for (const auto& v : split(value())) {
@@ -265,10 +261,5 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    try {
-        return run(argc, argv);
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "opengl_bench: %s\n", e.what());
-        return 1;
-    }
+    return granary::bench::run_guarded("opengl_bench", run, argc, argv);
 }

@@ -32,6 +32,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/bench_main.h"
 #include "bench/bench_report.h"
 #include "bench/bench_timing.h"
 #include "converters/ensight_to_store.h"
@@ -385,10 +386,5 @@ int run_benchmark(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    try {
-        return run_benchmark(argc, argv);
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "pathlines_vtk_bench: %s\n", e.what());
-        return 1;
-    }
+    return granary::bench::run_guarded("pathlines_vtk_bench", run_benchmark, argc, argv);
 }

@@ -40,6 +40,7 @@
 #include "backends/embree/embree_renderer.h"
 #include "backends/framebuffer.h"
 #include "backends/scene.h"
+#include "bench/bench_main.h"
 #include "bench/bench_report.h"
 #include "bench/bench_timing.h"
 #include "bench/random_bed.h"
@@ -623,14 +624,7 @@ int run(int argc, char** argv) {
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         command += ' ' + a;
-        auto value = [&]() -> std::string {
-            if (i + 1 >= argc) {
-                throw std::runtime_error(a + " needs a value");
-            }
-            command += ' ';
-            command += argv[i + 1];
-            return argv[++i];
-        };
+        auto value = [&] { return option_value(argc, argv, i); };
         if (a == "--sizes") {
             s.sizes = parse_sizes(value());
         } else if (a == "--glyphs") {
@@ -687,10 +681,5 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    try {
-        return run(argc, argv);
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "render_bench: %s\n", e.what());
-        return 1;
-    }
+    return granary::bench::run_guarded("render_bench", run, argc, argv);
 }

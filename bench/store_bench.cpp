@@ -41,6 +41,7 @@
 #include <thread>
 #include <vector>
 
+#include "bench/bench_main.h"
 #include "bench/bench_report.h"
 #include "bench/bench_timing.h"
 #include "converters/ensight_to_store.h"
@@ -949,13 +950,7 @@ int run_benchmarks(int argc, char** argv) {
     Settings s;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
-        auto value = [&]() -> std::string {
-            if (i + 1 >= argc) {
-                std::fprintf(stderr, "%s needs a value\n", a.c_str());
-                std::exit(2);
-            }
-            return argv[++i];
-        };
+        auto value = [&] { return option_value(argc, argv, i); };
         if (a == "--dir") {
             s.dir = value();
         } else if (a == "--particles") {
@@ -1012,10 +1007,5 @@ int run_benchmarks(int argc, char** argv) {
 }
 
 int main(int argc, char** argv) {
-    try {
-        return run_benchmarks(argc, argv);
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "store_bench: %s\n", e.what());
-        return 1;
-    }
+    return granary::bench::run_guarded("store_bench", run_benchmarks, argc, argv);
 }

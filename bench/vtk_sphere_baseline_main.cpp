@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "backends/camera.h"
+#include "bench/bench_main.h"
 #include "bench/bench_report.h"
 #include "bench/random_bed.h"
 #include "bench/vtk_sphere_baseline.h"
@@ -42,12 +43,7 @@ int run(int argc, char** argv) {
     Settings s;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
-        auto value = [&]() -> std::string {
-            if (i + 1 >= argc) {
-                throw std::runtime_error(a + " needs a value");
-            }
-            return argv[++i];
-        };
+        auto value = [&] { return granary::bench::option_value(argc, argv, i); };
         if (a == "--particles") {
             const double v = std::stod(value());
             if (!(v >= 1.0) || v > 1e9) {
@@ -115,10 +111,5 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    try {
-        return run(argc, argv);
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "vtk_sphere_baseline: %s\n", e.what());
-        return 1;
-    }
+    return granary::bench::run_guarded("vtk_sphere_baseline", run, argc, argv);
 }

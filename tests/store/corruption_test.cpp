@@ -21,6 +21,7 @@
 #include "formats/store/chunk_file.h"
 #include "formats/store/store_reader.h"
 #include "formats/store/store_verify.h"
+#include "tests/support/file_damage.h"
 #include "tests/support/scratch.h"
 #include "tools/generate/dem_case.h"
 #include "tools/generate/run_writer.h"
@@ -29,6 +30,7 @@ namespace granary::store {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::flip_byte;
 using ::testing::HasSubstr;
 
 constexpr int kSteps = 8;
@@ -104,17 +106,6 @@ void expect_bit_exact(const Store& store, const ensight::EnsightRun& run, std::s
         differing += same ? 0 : 1;
     }
     EXPECT_EQ(differing, 0u) << "step " << step << ": particles that differ from the EnSight run";
-}
-
-void flip_byte(const fs::path& file, std::uint64_t offset) {
-    std::fstream f(file, std::ios::in | std::ios::out | std::ios::binary);
-    ASSERT_TRUE(f) << file;
-    f.seekg(static_cast<std::streamoff>(offset));
-    char c = 0;
-    f.read(&c, 1);
-    c = static_cast<char>(c ^ 0x20);
-    f.seekp(static_cast<std::streamoff>(offset));
-    f.write(&c, 1);
 }
 
 std::string text_of(const fs::path& file) {

@@ -21,6 +21,7 @@
 #include "formats/store/store_reader.h"
 #include "formats/store/store_verify.h"
 #include "formats/store/track_frames.h"
+#include "tests/support/file_damage.h"
 #include "tests/support/scratch.h"
 #include "tools/generate/dem_case.h"
 #include "tools/generate/run_writer.h"
@@ -29,6 +30,7 @@ namespace granary::store {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::flip_byte;
 using ::testing::HasSubstr;
 
 fs::path generate_run(const std::string& case_name, std::int64_t particles, int steps) {
@@ -189,17 +191,6 @@ TEST(StoreTracks, TrajectoriesEqualEveryStepReadAndPickedInTheRibbonBlender) {
 
 TEST(StoreTracks, TrajectoriesEqualEveryStepReadAndPickedInAConveyorWithBirthsAndDeaths) {
     expect_tracks_match("conveyor", 2500);
-}
-
-void flip_byte(const fs::path& file, std::uint64_t offset) {
-    std::fstream f(file, std::ios::in | std::ios::out | std::ios::binary);
-    ASSERT_TRUE(f) << file;
-    f.seekg(static_cast<std::streamoff>(offset));
-    char c = 0;
-    f.read(&c, 1);
-    c = static_cast<char>(c ^ 0x10);
-    f.seekp(static_cast<std::streamoff>(offset));
-    f.write(&c, 1);
 }
 
 TEST(StoreTracks, ADamagedFrameIsNamedAndSparesOtherParticlesAndEveryStepLoad) {

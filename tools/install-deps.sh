@@ -12,7 +12,7 @@ packages=(
     libgtest-dev libgmock-dev libbenchmark-dev
     clang-14 libclang-rt-14-dev clang-format clang-tidy
     libegl-dev libgl-dev libepoxy-dev libgbm-dev libegl-mesa0 libgl1-mesa-dri
-    xvfb xauth
+    xvfb xauth libx11-dev
     python3-jsonschema
 )
 

@@ -5,6 +5,7 @@
 #include "backends/opengl/opengl_renderer.h"
 
 #include "backends/camera.h"
+#include "backends/framebuffer_compare.h"
 #include "backends/registry.h"
 #include "backends/shading.h"
 #include "core/error.h"
@@ -869,4 +870,50 @@ TEST_F(OpenGLRendererTest, DrawAndProfiledFramesMatchTheRender) {
 }
 
 }  // namespace
+// A camera inside a sphere sees the sphere's far side, as Embree (whose rays start at t = 0)
+// does: the ray's first root at or beyond the eye, and in perspective the whole image as the
+// bounds of a sphere that reaches the eye plane. Both projections, all modes, held to Embree.
+TEST_F(OpenGLRendererTest, AnEyeInsideASphereSeesItsFarSideAsEmbreeDoes) {
+    for (const Projection projection : {Projection::orthographic, Projection::perspective}) {
+        SCOPED_TRACE(projection == Projection::orthographic ? "orthographic" : "perspective");
+        Scene scene;
+        ParticleBatch b;
+        b.name = "around the eye";
+        b.spheres = {
+            glm::vec4(0.0f, 0.0f, projection == Projection::orthographic ? 2.0f : 1.95f, 0.1f),
+            glm::vec4(0.15f, 0.0f, 0.0f, 0.05f)};
+        b.ids = {kBigId, kBigId + 1};
+        b.coloring.colors = {glm::vec3(0.9f, 0.2f, 0.1f), glm::vec3(0.1f, 0.3f, 0.9f)};
+        scene.particles.push_back(b);
+        Camera camera;
+        camera.projection = projection;
+        camera.eye = glm::vec3(0.0f, 0.0f, 2.0f);
+        camera.look_at = glm::vec3(0.0f);
+        camera.up = glm::vec3(0.0f, 1.0f, 0.0f);
+        camera.ortho_height = 0.49f;
+        camera.fov_y_degrees = 60.0f;
+        camera.auto_fit = false;
+        auto embree = create_renderer("embree");
+        embree->set_scene(scene);
+        Framebuffer reference;
+        embree->render(camera, settings(195, 147, ""), reference);
+        std::size_t near_sphere = 0;
+        for (std::size_t i = 0; i < reference.pixel_count(); ++i) {
+            near_sphere += reference.id[i] == kBigId ? 1 : 0;
+        }
+        ASSERT_GT(near_sphere, 2700u) << "Embree sees the sphere around the eye";
+        OpenGLRenderer gl;
+        gl.set_scene(scene);
+        for (const std::string mode : {"exact", "flat", "sprite"}) {
+            SCOPED_TRACE(mode);
+            const Framebuffer got = render(gl, camera, settings(195, 147, mode));
+            const auto c = compare_framebuffers(reference, got, CompareThresholds{});
+            EXPECT_LE(c.id_mismatch_share, 0.005) << c.id_mismatch_pixels << " pixels differ";
+            if (mode == "exact") {
+                EXPECT_LE(c.depth_error_p99, 1e-4);
+            }
+        }
+    }
+}
+
 }  // namespace granary::render

@@ -63,8 +63,9 @@ void pixel_ray(vec2 w, out vec3 origin, out vec3 direction) {
     }
 }
 
-// The nearer root of |o + t d - c| = r (d unit), or -1 on a miss. The closest approach gives
-// the discriminant without the cancellation of b² - c for far-away spheres.
+// The first root t >= 0 of |o + t d - c| = r (d unit), or -1 on a miss: the near side, or the
+// far side when the ray starts inside the sphere (as Embree, whose rays start at t = 0). The
+// closest approach gives the discriminant without the cancellation of b² - c for far spheres.
 float sphere_entry(vec3 o, vec3 d, vec3 c, float r) {
     const vec3 oc = o - c;
     const float b = dot(oc, d);
@@ -73,12 +74,13 @@ float sphere_entry(vec3 o, vec3 d, vec3 c, float r) {
     if (h < 0.0) {
         return -1.0;
     }
-    return -b - sqrt(h);
+    const float s = sqrt(h);
+    return -b - s >= 0.0 ? -b - s : (-b + s >= 0.0 ? -b + s : -1.0);
 }
 
 // The window-space rectangle a sphere covers: centre and half size in normalised device
-// coordinates; false when it cannot be drawn (at or behind the eye plane). Perspective bounds
-// are the exact tangents per axis (a sphere projects to an ellipse off the axis).
+// coordinates; false when it cannot be seen (behind the eye plane). Perspective bounds are the
+// exact tangents per axis (a sphere projects to an ellipse off the axis).
 bool sphere_bounds(vec3 c, float r, out vec2 ndc_center, out vec2 ndc_half) {
     const vec3 e = to_eye(c);
     if (orthographic()) {
@@ -87,7 +89,11 @@ bool sphere_bounds(vec3 c, float r, out vec2 ndc_center, out vec2 ndc_half) {
         return e.z + r > frame.depth_range.x;
     }
     if (e.z <= r * 1.0001) {
-        return false;
+        // Reaching to the eye plane (the eye may be inside): no finite bounds; wholly behind
+        // the eye nothing is seen, else the whole image is a conservative bound.
+        ndc_center = vec2(0.0);
+        ndc_half = vec2(1.0);
+        return e.z + r > 0.0;
     }
     const float denominator = e.z * e.z - r * r;
     vec2 lo;

@@ -180,35 +180,29 @@ struct OpenGLRenderer::Impl {
         gl::check_gl("building the shaders");
     }
 
-    const Program& points_for(std::string_view mode) {
-        auto& p = point_programs[std::string(mode)];
+    // The program of `stages` for `mode`, built on first use and kept in `cache`.
+    static const Program& for_mode(std::map<std::string, Program>& cache, std::string_view mode,
+                                   const std::vector<gl::Stage>& stages) {
+        auto& p = cache[std::string(mode)];
         if (p.get() == 0) {
-            p = gl::build_program(
-                {{GL_VERTEX_SHADER, {"common.glsl", "particle.glsl", "sphere_points.vert"}},
-                 {GL_FRAGMENT_SHADER, {"common.glsl", "particle.glsl", "sphere.frag"}}},
-                mode_define(mode));
+            p = gl::build_program(stages, mode_define(mode));
         }
         return p;
     }
-    const Program& tile_shade_for(std::string_view mode) {
-        auto& p = tile_shade_programs[std::string(mode)];
-        if (p.get() == 0) {
-            p = gl::build_program(
-                {{GL_COMPUTE_SHADER,
-                  {"common.glsl", "particle.glsl", "tiles.glsl", "tile_shade.comp"}}},
-                mode_define(mode));
-        }
-        return p;
+    const Program& points_for(std::string_view mode) {
+        return for_mode(point_programs, mode,
+                        {{GL_VERTEX_SHADER, {"common.glsl", "particle.glsl", "sphere_points.vert"}},
+                         {GL_FRAGMENT_SHADER, {"common.glsl", "particle.glsl", "sphere.frag"}}});
     }
     const Program& quads_for(std::string_view mode) {
-        auto& p = quad_programs[std::string(mode)];
-        if (p.get() == 0) {
-            p = gl::build_program(
-                {{GL_VERTEX_SHADER, {"common.glsl", "particle.glsl", "sphere_quads.vert"}},
-                 {GL_FRAGMENT_SHADER, {"common.glsl", "particle.glsl", "sphere.frag"}}},
-                mode_define(mode));
-        }
-        return p;
+        return for_mode(quad_programs, mode,
+                        {{GL_VERTEX_SHADER, {"common.glsl", "particle.glsl", "sphere_quads.vert"}},
+                         {GL_FRAGMENT_SHADER, {"common.glsl", "particle.glsl", "sphere.frag"}}});
+    }
+    const Program& tile_shade_for(std::string_view mode) {
+        return for_mode(tile_shade_programs, mode,
+                        {{GL_COMPUTE_SHADER,
+                          {"common.glsl", "particle.glsl", "tiles.glsl", "tile_shade.comp"}}});
     }
 
     void bind_colormap(GLuint program, const std::string& name) {

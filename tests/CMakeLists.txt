@@ -1,14 +1,24 @@
 find_package(GTest CONFIG REQUIRED)
 include(GoogleTest)
 
-# granary_add_test(<name> LABELS <labels...> SOURCES <files...> LIBS <targets...>)
-# Label "unit" marks tests that also run under the asan preset in CI.
+# granary_add_test(<name> LABELS <labels...> SOURCES <files...> LIBS <targets...>
+#                  [LOADS_MESA])
+# Label "unit" marks tests that also run under the asan preset in CI. LOADS_MESA marks tests that
+# make OpenGL contexts: under the sanitizers their leak check is off (see below).
 function(granary_add_test name)
-    cmake_parse_arguments(T "" "" "LABELS;SOURCES;LIBS" ${ARGN})
+    cmake_parse_arguments(T "LOADS_MESA" "" "LABELS;SOURCES;LIBS" ${ARGN})
     add_executable(${name} ${T_SOURCES})
     target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main GTest::gmock)
     granary_target_warnings(${name})
-    gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
+    set(environment "")
+    if(T_LOADS_MESA AND GRANARY_SANITIZE)
+        # LeakSanitizer's exit-time scan of every thread's TLS crashes now and then ("Tracer
+        # caught signal 11") in processes that hold Mesa's dlopen'ed driver and its llvmpipe
+        # threads (seen once in CI on a passing test). Address and UB checks stay on.
+        set(environment ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+    endif()
+    gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" ${environment}
+        DISCOVERY_TIMEOUT 60)
 endfunction()
 
 # Helpers shared by tests: an independent EnSight byte reader and kinematic checks.

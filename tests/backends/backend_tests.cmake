@@ -15,7 +15,7 @@ endif()
 # Issue 6: the OpenGL backend against analytic coverage, depth, IDs and shading; chunked uploads;
 # several contexts in one process. Skipped at run time where no OpenGL 4.5 context can be made.
 if(TARGET granary_opengl)
-    granary_add_test(opengl_renderer_test LABELS unit
+    granary_add_test(opengl_renderer_test LABELS unit LOADS_MESA
         SOURCES backends/opengl_renderer_test.cpp
         LIBS granary_opengl granary_backends)
 endif()

@@ -9,7 +9,7 @@ if(TARGET granary_embree)
     granary_add_test(agreement_scenes_test LABELS unit
         SOURCES render/agreement_scenes_test.cpp render/agreement_scenes.cpp
         LIBS granary_backends granary_generate granary_image granary_test_support)
-    granary_add_test(backend_agreement_test LABELS unit
+    granary_add_test(backend_agreement_test LABELS unit LOADS_MESA
         SOURCES render/backend_agreement_test.cpp render/agreement_scenes.cpp
         LIBS granary_backends granary_generate granary_image granary_test_support)
 endif()

@@ -156,25 +156,27 @@ check render-bad-output 2 "write .png or .exr" -- "$granary" render conv.granary
 # 160 × 120 the thin belts cover so few pixels that the handful on shared triangle edges, which
 # the two may give to either triangle, exceed the 0.5 % allowed). A bad mode is a usage error
 # naming the valid ones. Skipped where the backend is compiled out or no headless OpenGL context
-# can be made (a tiny probe render says which).
-probe=$("$granary" render conv.granary --step 2 --width 8 --height 8 --backend opengl \
+# can be made (a tiny probe render says which). Processes holding Mesa run without the leak
+# check under the sanitizers (see granary_add_test's LOADS_MESA in tests/CMakeLists.txt).
+with_mesa() { ASAN_OPTIONS="${ASAN_OPTIONS:-}${ASAN_OPTIONS:+:}detect_leaks=0" "$@"; }
+probe=$(with_mesa "$granary" render conv.granary --step 2 --width 8 --height 8 --backend opengl \
     -o gl-probe.png 2>&1)
 if [[ $? -ne 0 && ("$probe" == *"is not available"* || "$probe" == *"no headless OpenGL"*) ]]; then
     echo "SKIP render-opengl: $probe"
 else
-    check render-opengl-exr 0 "1 frame of 320×240 (opengl" -- "$granary" render conv.granary \
-        --step 2 --width 320 --height 240 --backend opengl --mode exact -o gl.exr \
+    check render-opengl-exr 0 "1 frame of 320×240 (opengl" -- with_mesa "$granary" render \
+        conv.granary --step 2 --width 320 --height 240 --backend opengl --mode exact -o gl.exr \
         --save-camera gl-cam.json
-    check render-opengl-png 0 "1 frame of 320×240 (opengl" -- "$granary" render conv.granary \
-        --step 2 --width 320 --height 240 --backend opengl --mode exact -o gl.png \
+    check render-opengl-png 0 "1 frame of 320×240 (opengl" -- with_mesa "$granary" render \
+        conv.granary --step 2 --width 320 --height 240 --backend opengl --mode exact -o gl.png \
         --camera gl-cam.json
     expect render-opengl-png-written test -s gl.png
     check render-embree-same-camera 0 "1 frame of 320×240 (embree" -- "$granary" render \
         conv.granary --step 2 --width 320 --height 240 --backend embree -o embree.exr \
         --camera gl-cam.json
     check render-opengl-agrees 0 "" -- "$granary" compare embree.exr gl.exr
-    check render-opengl-bad-mode 2 "valid: sprite, flat, exact" -- "$granary" render \
-        conv.granary --backend opengl --mode bogus --width 16 --height 12 -o x.png
+    check render-opengl-bad-mode 2 "valid: sprite, flat, exact" -- with_mesa "$granary" \
+        render conv.granary --backend opengl --mode bogus --width 16 --height 12 -o x.png
     expect render-opengl-bad-mode-no-file test ! -e x.png
 fi
 

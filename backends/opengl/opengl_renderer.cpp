@@ -38,6 +38,7 @@ constexpr int kSpriteSize = 64;
 // invocation walks them all); larger ones are drawn as quads.
 constexpr float kLargestComputeArea = 4096.0f;
 constexpr int kTile = 8;  // tiles.glsl's
+constexpr std::size_t kDepthBuckets = 32;  // tiles.glsl's kBuckets
 // Colour map tables on the GPU: the linear colour of each value of a unorm16 t.
 constexpr std::size_t kColorMapEntries = 65536;
 
@@ -114,8 +115,8 @@ struct OpenGLRenderer::Impl {
 
     // Programs by mode: points, quads; and the shared ones.
     std::map<std::string, Program> point_programs, quad_programs, tile_shade_programs;
-    Program classify_program, mesh_program, tube_program, tile_count_program, tile_scan_program,
-        tile_fill_program, depth_program;
+    Program classify_program, mesh_program, tube_program, tile_count_program, tile_sum_program,
+        tile_scan_program, tile_fill_program, depth_program;
 
     Buffer frame_block = gl::make_buffer(sizeof(FrameBlock), nullptr, GL_DYNAMIC_STORAGE_BIT);
     Buffer dummy = gl::make_buffer(16, nullptr);
@@ -142,8 +143,9 @@ struct OpenGLRenderer::Impl {
 
     gl::Framebuffer fbo;
     gl::Texture color_target, depth_target, id_target, depth_buffer;
-    // The compute rasteriser's tiles: counts, list offsets (and the total), the lists.
-    Buffer tile_counts, tile_offsets, tile_list;
+    // The compute rasteriser's tiles: counts per tile and depth bucket, the buckets' list offsets
+    // within their tile, each tile's list offset (and the total), the lists.
+    Buffer tile_counts, tile_offsets, tile_bases, tile_list;
     std::size_t tile_capacity = 0;
     int tiles_x = 0, tiles_y = 0;
     int width = 0, height = 0;
@@ -172,6 +174,7 @@ struct OpenGLRenderer::Impl {
                 {{GL_COMPUTE_SHADER, {"common.glsl", "particle.glsl", "tiles.glsl", file}}});
         };
         tile_count_program = tiles("tile_count.comp");
+        tile_sum_program = tiles("tile_sum.comp");
         tile_scan_program = tiles("tile_scan.comp");
         tile_fill_program = tiles("tile_fill.comp");
         depth_program =
@@ -244,10 +247,10 @@ struct OpenGLRenderer::Impl {
         tiles_x = (w + kTile - 1) / kTile;
         tiles_y = (h + kTile - 1) / kTile;
         const auto tiles = static_cast<std::size_t>(tiles_x) * static_cast<std::size_t>(tiles_y);
-        tile_counts =
-            gl::make_buffer(tiles * sizeof(std::uint32_t), nullptr, GL_DYNAMIC_STORAGE_BIT);
-        tile_offsets =
-            gl::make_buffer((tiles + 1) * sizeof(std::uint32_t), nullptr, GL_DYNAMIC_STORAGE_BIT);
+        tile_counts = gl::make_buffer(tiles * kDepthBuckets * sizeof(std::uint32_t), nullptr,
+                                      GL_DYNAMIC_STORAGE_BIT);
+        tile_offsets = gl::make_buffer(tiles * kDepthBuckets * sizeof(std::uint32_t), nullptr);
+        tile_bases = gl::make_buffer((tiles + 1) * sizeof(std::uint32_t), nullptr);
         GLuint f = 0;
         glCreateFramebuffers(1, &f);
         fbo = gl::Framebuffer(f);
@@ -348,7 +351,9 @@ struct OpenGLRenderer::Impl {
         b.up = glm::vec4(f.up, 0.0f);
         b.extent =
             glm::vec4(f.half_width, f.half_height, static_cast<float>(w), static_cast<float>(h));
-        b.depth_range = glm::vec4(near_depth, far_depth, largest_point[1], 0.0f);
+        // The compute rasteriser's depth buckets slice [nearest scene depth, far].
+        const float scene_near = bounds.empty() ? 0.0f : std::clamp(d_min, 0.0f, far_depth);
+        b.depth_range = glm::vec4(near_depth, far_depth, largest_point[1], scene_near);
         b.key_dir = glm::vec4(dirs.key, 0.0f);
         b.head_dir = glm::vec4(dirs.headlight, 0.0f);
         b.lights = glm::vec4(l.ambient, l.headlight_intensity, l.key_intensity, l.specular);
@@ -369,6 +374,7 @@ struct OpenGLRenderer::Impl {
         glBindImageTexture(2, id_target.get(), 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA32UI);
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 11, tile_counts.get());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 12, tile_offsets.get());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 14, tile_bases.get());
         const auto tiles = static_cast<std::size_t>(tiles_x) * static_cast<std::size_t>(tiles_y);
         for (std::size_t b = 0; b < batches.size(); ++b) {
             const auto& g = batches[b];
@@ -380,8 +386,8 @@ struct OpenGLRenderer::Impl {
                 const std::uint32_t zero = 0;
                 glClearNamedBufferData(tile_counts.get(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT,
                                        &zero);
-                for (const GLuint p : {tile_count_program.get(), tile_scan_program.get(),
-                                       tile_fill_program.get(), shade}) {
+                for (const GLuint p : {tile_count_program.get(), tile_sum_program.get(),
+                                       tile_scan_program.get(), tile_fill_program.get(), shade}) {
                     batch_uniforms(p, b, g, chunk, 0);
                     uniform(p, "u_count", static_cast<unsigned>(chunk.count));
                     uniform(p, "u_largest_area", kLargestComputeArea);
@@ -389,12 +395,15 @@ struct OpenGLRenderer::Impl {
                 glUseProgram(tile_count_program.get());
                 glDispatchCompute(groups, 1, 1);
                 glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+                glUseProgram(tile_sum_program.get());
+                glDispatchCompute(static_cast<GLuint>((tiles + 255) / 256), 1, 1);
+                glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
                 glUseProgram(tile_scan_program.get());
                 glDispatchCompute(1, 1, 1);
                 glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
                 // The lists' total decides their buffer: one small read back per chunk.
                 std::uint32_t total = 0;
-                glGetNamedBufferSubData(tile_offsets.get(),
+                glGetNamedBufferSubData(tile_bases.get(),
                                         static_cast<GLintptr>(tiles * sizeof(std::uint32_t)),
                                         sizeof total, &total);
                 if (total > tile_capacity || tile_list.get() == 0) {

@@ -8,7 +8,7 @@ layout(std140, binding = 0) uniform Frame {
     vec4 right;        // unit
     vec4 up;           // unit (the true up)
     vec4 extent;       // half_width, half_height (image plane at distance 1, or world units), W, H
-    vec4 depth_range;  // near, far (eye depth), largest point size, 0
+    vec4 depth_range;  // near, far (eye depth), largest point size, nearest scene depth
     vec4 key_dir;      // towards the key light, world
     vec4 head_dir;     // towards the headlight, world (-forward)
     vec4 lights;       // ambient, headlight intensity, key intensity, specular

@@ -1,6 +1,6 @@
-// The tiles' list offsets: an exclusive prefix sum of the counts by one work group (each
-// invocation sums a run of tiles, then the runs' totals are scanned in shared memory); the
-// counts are zeroed for tile_fill.comp to count again.
+// Where each tile's lists start: an exclusive prefix sum, in place, of the tiles' totals by one
+// work group (each invocation sums a run of tiles, then the runs' totals are scanned in shared
+// memory).
 layout(local_size_x = 1024) in;
 
 shared uint run_total[1024];
@@ -12,7 +12,7 @@ void main() {
     const uint end = min(first + per, tiles);
     uint sum = 0u;
     for (uint t = first; t < end; ++t) {
-        sum += tile_count[t];
+        sum += tile_base[t];
     }
     run_total[gl_LocalInvocationID.x] = sum;
     barrier();
@@ -26,11 +26,11 @@ void main() {
     }
     uint at = gl_LocalInvocationID.x == 0u ? 0u : run_total[gl_LocalInvocationID.x - 1u];
     for (uint t = first; t < end; ++t) {
-        tile_offset[t] = at;
-        at += tile_count[t];
-        tile_count[t] = 0u;
+        const uint n = tile_base[t];
+        tile_base[t] = at;
+        at += n;
     }
     if (gl_LocalInvocationID.x == 1023u) {
-        tile_offset[tiles] = run_total[1023];
+        tile_base[tiles] = run_total[1023];
     }
 }

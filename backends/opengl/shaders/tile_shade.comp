@@ -1,15 +1,10 @@
-// One work group per 8 × 8 tile, one invocation per pixel: the spheres of the tile's list are
-// tested against the pixel-centre ray, the nearest kept (the lowest index on a tie, so the
-// result does not depend on the list's order), and the pixel shaded once if that sphere is
-// nearer than what is already there (rasterised geometry, earlier chunks). No atomics, and the
-// lanes walk the same list.
-//
-// Lists of up to kStaged spheres are staged in shared memory and split by the nearest depth a
-// sphere can give any pixel: the near ones (below a quarter of the way from the tile's nearest
-// to its farthest) are tested first, and the rest only if some pixel of the tile still has
-// nothing nearer than that threshold. In a dense bed the near part covers the tile, so most
-// tests are skipped; the split is O(n), where sorting the list would cost more than testing it.
-// Longer lists are walked whole.
+// One work group per 8 × 8 tile, one invocation per pixel: each pixel walks its tile's list
+// bucket by bucket, near to far, testing the spheres against the pixel-centre ray and keeping
+// the nearest (the lowest index on a tie, so the result does not depend on the list's order). It
+// stops at the first bucket that begins beyond the depth it has, which no sphere there can beat,
+// and shades the pixel once if its sphere is nearer than what is already there (rasterised
+// geometry, earlier chunks). No atomics, no shared memory and no barriers: on llvmpipe a barrier
+// turns the whole shader into coroutines, which cost more than all the tests.
 layout(local_size_x = 8, local_size_y = 8) in;
 
 layout(std430, binding = 2) readonly buffer Colors {
@@ -22,128 +17,50 @@ layout(binding = 2, rgba32ui) uniform uimage2D u_ids;
 uniform uint u_object;
 uniform uint u_index_base;
 
-const uint kStaged = 512u;
-const float kNearFraction = 0.25;
-
-shared vec4 staged_sphere[kStaged];  // centre, radius
-shared uint staged_index[kStaged];
-shared float staged_near[kStaged];
-shared uint near_part[kStaged];  // positions in the staged arrays: the near part from the
-shared uint far_part[kStaged];   // start of near_part, the rest in far_part
-shared uint part_count[2];
-shared uint near_lo;  // float bits of the smallest and largest nearest depth
-shared uint near_hi;
-shared uint open_lanes;
-
-// The nearest eye depth sphere (c, r) can give a pixel: exact depth is at least c_z - r; flat
-// mode draws the centre's depth.
-float nearest_depth(vec3 c, float r) {
-#ifdef MODE_EXACT
-    return to_eye(c).z - r;
-#else
-    return to_eye(c).z;
-#endif
-}
-
-void test_sphere(vec4 s, uint i, vec3 origin, vec3 direction, float cosine, inout float best_depth,
-                 inout uint best) {
-    const float t = sphere_entry(origin, direction, s.xyz, s.w);
-    if (t < 0.0) {
-        return;
-    }
-#ifdef MODE_EXACT
-    const float depth = t * cosine;
-#else
-    const float depth = to_eye(s.xyz).z;
-#endif
-    if (depth < best_depth || (depth == best_depth && best != 0xffffffffu && i < best)) {
-        best_depth = depth;
-        best = i;
-    }
-}
+// How far below a bucket's start (in buckets) a depth must lie to stop there: the binning and
+// this shader compute bucket_position apart, and may round differently by an ulp.
+const float kBucketMargin = 1e-3;
 
 void main() {
     const int nx = tiles_x();
-    const int tile = int(gl_WorkGroupID.y) * nx + int(gl_WorkGroupID.x);
+    const uint tile = gl_WorkGroupID.y * uint(nx) + gl_WorkGroupID.x;
     const ivec2 px = ivec2(gl_GlobalInvocationID.xy);
-    const bool inside = all(lessThan(px, ivec2(frame.extent.zw)));
+    if (any(greaterThanEqual(px, ivec2(frame.extent.zw)))) {
+        return;
+    }
     vec3 origin;
     vec3 direction;
     pixel_ray(vec2(px) + 0.5, origin, direction);
     const float cosine = dot(direction, frame.forward.xyz);
-    // Pixels outside the image take part in the walk but are never open.
-    float best_depth = inside ? imageLoad(u_eye_depth, px).r : 0.0;
+    float best_depth = imageLoad(u_eye_depth, px).r;
     uint best = 0xffffffffu;
-    const uint first = tile_offset[tile];
-    const uint count = tile_count[tile];
-    const uint lane = gl_LocalInvocationIndex;
-    if (count <= kStaged) {
-        if (lane == 0u) {
-            near_lo = 0x7f7fffffu;
-            near_hi = 0u;
-            part_count[0] = 0u;
-            part_count[1] = 0u;
-            open_lanes = 0u;
+    const uint last = list_start(tile, kBuckets);
+    uint k = list_start(tile, 0u);
+    for (uint b = 0u; b < kBuckets && k < last; ++b) {
+        if (bucket_position(best_depth) + kBucketMargin < float(b)) {
+            break;
         }
-        barrier();
-        for (uint e = lane; e < count; e += 64u) {
-            const uint i = tile_list[first + e];
+        const uint end = list_start(tile, b + 1u);
+        for (; k < end; ++k) {
+            const uint i = tile_list[k];
             const uvec4 p = packed_particle[i];
-            const vec4 s = vec4(uintBitsToFloat(p.xyz), particle_radius(p.w));
-            const float d = max(nearest_depth(s.xyz, s.w), 0.0);
-            staged_sphere[e] = s;
-            staged_index[e] = i;
-            staged_near[e] = d;
-            atomicMin(near_lo, floatBitsToUint(d));
-            atomicMax(near_hi, floatBitsToUint(d));
-        }
-        barrier();
-        const float lo = uintBitsToFloat(near_lo);
-        const float threshold = lo + kNearFraction * (uintBitsToFloat(near_hi) - lo);
-        for (uint e = lane; e < count; e += 64u) {
-            if (staged_near[e] < threshold) {
-                near_part[atomicAdd(part_count[0], 1u)] = e;
-            } else {
-                far_part[atomicAdd(part_count[1], 1u)] = e;
+            const vec3 c = uintBitsToFloat(p.xyz);
+            const float t = sphere_entry(origin, direction, c, particle_radius(p.w));
+            if (t < 0.0) {
+                continue;
             }
-        }
-        barrier();
-        const uint near_count = part_count[0];
-        for (uint k = 0u; k < near_count; ++k) {
-            const uint e = near_part[k];
-            test_sphere(staged_sphere[e], staged_index[e], origin, direction, cosine, best_depth,
-                        best);
-        }
-        if (best_depth >= threshold) {
-            open_lanes = 1u;
-        }
-        barrier();
-        if (open_lanes != 0u) {
-            const uint far_count = part_count[1];
-            for (uint k = 0u; k < far_count; ++k) {
-                const uint e = far_part[k];
-                test_sphere(staged_sphere[e], staged_index[e], origin, direction, cosine,
-                            best_depth, best);
-            }
-        }
-    } else {
-        for (uint base = 0u; base < count; base += 64u) {
-            barrier();
-            if (base + lane < count) {
-                const uint i = tile_list[first + base + lane];
-                const uvec4 p = packed_particle[i];
-                staged_sphere[lane] = vec4(uintBitsToFloat(p.xyz), particle_radius(p.w));
-                staged_index[lane] = i;
-            }
-            barrier();
-            const uint n = min(64u, count - base);
-            for (uint k = 0u; k < n; ++k) {
-                test_sphere(staged_sphere[k], staged_index[k], origin, direction, cosine,
-                            best_depth, best);
+#ifdef MODE_EXACT
+            const float depth = t * cosine;
+#else
+            const float depth = to_eye(c).z;
+#endif
+            if (depth < best_depth || (depth == best_depth && best != 0xffffffffu && i < best)) {
+                best_depth = depth;
+                best = i;
             }
         }
     }
-    if (!inside || best == 0xffffffffu) {
+    if (best == 0xffffffffu) {
         return;
     }
     const uvec4 p = packed_particle[best];

@@ -1,5 +1,8 @@
 // The compute rasteriser's binning (tile_count.comp, tile_fill.comp, tile_shade.comp): the
-// pixels a small opaque sphere can cover, and the 8 × 8 tiles they lie in.
+// pixels a small opaque sphere can cover, the 8 × 8 tiles they lie in, and the depth bucket it
+// is filed under in each: a tile's list is kBuckets lists, one after the other, of the spheres
+// whose nearest possible depth lies in each of kBuckets equal slices of the scene's depths, near
+// to far. A pixel can then stop at the first slice that begins beyond what it already has.
 
 layout(std430, binding = 1) readonly buffer Packed {
     uvec4 packed_particle[];  // x y z bits, word
@@ -8,19 +11,47 @@ layout(std430, binding = 3) readonly buffer Opacities {
     float item_opacity[];
 };
 layout(std430, binding = 11) buffer TileCount {
-    uint tile_count[];  // spheres per tile (tile_count.comp), then filled so far (tile_fill.comp)
-};
+    uint tile_count[];  // spheres per tile and bucket (tile_count.comp), then filled so far
+};                      // (tile_fill.comp); [tile * kBuckets + bucket]
 layout(std430, binding = 12) buffer TileOffset {
-    uint tile_offset[];  // where each tile's list starts; [tiles] is the total
+    uint tile_offset[];  // where each bucket's list starts within its tile's (tile_sum.comp)
 };
+layout(std430, binding = 14) buffer TileBase {
+    uint tile_base[];  // each tile's spheres (tile_sum.comp), then where its lists start
+};                     // (tile_scan.comp); [tiles]: the total
 layout(std430, binding = 13) buffer TileList {
-    uint tile_list[];  // sphere indices of the chunk, tile by tile
+    uint tile_list[];  // sphere indices of the chunk, tile by tile, bucket by bucket
 };
 
 uniform uint u_count;
 uniform float u_largest_area;  // pixels: spheres with larger bounds are drawn as quads
 
 const int kTile = 8;
+const uint kBuckets = 32u;  // opengl_renderer.cpp's
+
+// A bound below every eye depth sphere (c, r) gives a pixel, in either mode (exact depth is at
+// least c_z - r; flat mode draws the centre's depth).
+float lowest_depth(vec3 c, float r) {
+    return to_eye(c).z - r;
+}
+
+// Where eye depth d lies among the buckets, continuously: bucket k holds [k, k + 1). The scene's
+// depths run from depth_range.w to depth_range.y; anything nearer or farther is clamped into the
+// first or last bucket.
+float bucket_position(float d) {
+    const float lo = frame.depth_range.w;
+    const float scale = float(kBuckets) / max(frame.depth_range.y - lo, 1e-30);
+    return clamp((d - lo) * scale, 0.0, float(kBuckets) - 0.5);
+}
+
+uint depth_bucket(float d) {
+    return uint(bucket_position(d));
+}
+
+// Where bucket b of a tile's lists starts in tile_list (b = kBuckets: where the tile's end).
+uint list_start(uint tile, uint b) {
+    return b == kBuckets ? tile_base[tile + 1u] : tile_base[tile] + tile_offset[tile * kBuckets + b];
+}
 
 int tiles_x() {
     return (int(frame.extent.z) + kTile - 1) / kTile;

@@ -1,0 +1,18 @@
+// Per tile, one invocation: where each depth bucket's list starts within the tile's lists, and
+// the tile's total for tile_scan.comp; the counts are zeroed for tile_fill.comp to count again.
+layout(local_size_x = 256) in;
+
+void main() {
+    const uint tile = gl_GlobalInvocationID.x;
+    if (tile >= uint(tiles_x() * tiles_y())) {
+        return;
+    }
+    uint sum = 0u;
+    for (uint b = 0u; b < kBuckets; ++b) {
+        const uint t = tile * kBuckets + b;
+        tile_offset[t] = sum;
+        sum += tile_count[t];
+        tile_count[t] = 0u;
+    }
+    tile_base[tile] = sum;
+}

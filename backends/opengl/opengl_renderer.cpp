@@ -37,7 +37,7 @@ constexpr int kSpriteSize = 64;
 // The compute rasteriser takes spheres whose bounds cover at most this many pixels (one
 // invocation walks them all); larger ones are drawn as quads.
 constexpr float kLargestComputeArea = 4096.0f;
-constexpr int kTile = 8;  // tiles.glsl's
+constexpr int kTile = 8;                   // tiles.glsl's
 constexpr std::size_t kDepthBuckets = 32;  // tiles.glsl's kBuckets
 // Colour map tables on the GPU: the linear colour of each value of a unorm16 t.
 constexpr std::size_t kColorMapEntries = 65536;
@@ -129,7 +129,7 @@ struct OpenGLRenderer::Impl {
 
     // With profiling on, the frame waits for the GPU at the passes' boundaries and notes the
     // time (GPU timestamp queries are not reliable on llvmpipe, which runs commands at flushes).
-    enum Mark { kStart, kRasterised, kBinned, kTilesShaded, kTranslucent, kMarks };
+    enum Mark { kBegin, kStart, kRasterised, kBinned, kTilesShaded, kTranslucent, kMarks };
     bool profiling = false;
     std::array<std::chrono::steady_clock::time_point, kMarks> marks{};
     std::array<bool, kMarks> marked{};
@@ -695,6 +695,8 @@ struct OpenGLRenderer::Impl {
         const GLfloat clear_depth[4] = {std::numeric_limits<float>::infinity(), 0, 0, 0};
         const GLuint clear_id[4] = {0, 0, 0, 0};
         const GLfloat clear_z = 0.0f;  // reversed depth: 0 is infinitely far
+        marked.fill(false);
+        mark(kBegin);
         glClearNamedFramebufferfv(fbo.get(), GL_COLOR, 0, clear_color);
         glClearNamedFramebufferfv(fbo.get(), GL_COLOR, 1, clear_depth);
         glClearNamedFramebufferuiv(fbo.get(), GL_COLOR, 2, clear_id);
@@ -703,7 +705,6 @@ struct OpenGLRenderer::Impl {
         glDepthFunc(GL_GREATER);
         glDisable(GL_CULL_FACE);
         depth_from_spheres_pending = false;
-        marked.fill(false);
         mark(kStart);
         draw_opaque(mode);
         draw_translucent(mode, camera_frame(camera, settings.width, settings.height));
@@ -872,12 +873,13 @@ void OpenGLRenderer::set_profiling(bool on) {
 std::vector<std::pair<std::string, double>> OpenGLRenderer::last_frame_passes() const {
     const auto& m = *impl_;
     std::vector<std::pair<std::string, double>> out;
-    if (!m.marked[Impl::kStart] || !m.marked[Impl::kTranslucent]) {
+    if (!m.marked[Impl::kBegin] || !m.marked[Impl::kTranslucent]) {
         return out;
     }
     auto ms = [&](int a, int b) {
         return std::chrono::duration<double, std::milli>(m.marks[b] - m.marks[a]).count();
     };
+    out.emplace_back("clearing the targets", ms(Impl::kBegin, Impl::kStart));
     // The last chunk's binning ends at kBinned; a frame without the compute rasteriser has
     // neither mark.
     if (m.marked[Impl::kBinned]) {

@@ -145,7 +145,10 @@ struct OpenGLRenderer::Impl {
     gl::Texture color_target, depth_target, id_target, depth_buffer;
     // The compute rasteriser's tiles: counts per tile and depth bucket, the buckets' list offsets
     // within their tile, each tile's list offset (and the total), the lists.
-    Buffer tile_counts, tile_offsets, tile_bases, tile_list;
+    Buffer tile_counts, tile_counts_large, tile_offsets, tile_bases, tile_list;
+    // Per sphere of a chunk: how it was binned, and a small one's slots (tiles.glsl).
+    Buffer sphere_bins, sphere_slots;
+    std::size_t sphere_bin_capacity = 0;
     std::size_t tile_capacity = 0;
     int tiles_x = 0, tiles_y = 0;
     int width = 0, height = 0;
@@ -249,6 +252,8 @@ struct OpenGLRenderer::Impl {
         const auto tiles = static_cast<std::size_t>(tiles_x) * static_cast<std::size_t>(tiles_y);
         tile_counts = gl::make_buffer(tiles * kDepthBuckets * sizeof(std::uint32_t), nullptr,
                                       GL_DYNAMIC_STORAGE_BIT);
+        tile_counts_large = gl::make_buffer(tiles * kDepthBuckets * sizeof(std::uint32_t), nullptr,
+                                            GL_DYNAMIC_STORAGE_BIT);
         tile_offsets = gl::make_buffer(tiles * kDepthBuckets * sizeof(std::uint32_t), nullptr);
         tile_bases = gl::make_buffer((tiles + 1) * sizeof(std::uint32_t), nullptr);
         GLuint f = 0;
@@ -375,6 +380,11 @@ struct OpenGLRenderer::Impl {
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 11, tile_counts.get());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 12, tile_offsets.get());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 14, tile_bases.get());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 15, tile_counts_large.get());
+        if (sphere_bins.get() != 0) {
+            glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 16, sphere_bins.get());
+            glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, sphere_slots.get());
+        }
         const auto tiles = static_cast<std::size_t>(tiles_x) * static_cast<std::size_t>(tiles_y);
         for (std::size_t b = 0; b < batches.size(); ++b) {
             const auto& g = batches[b];
@@ -384,8 +394,18 @@ struct OpenGLRenderer::Impl {
             for (const auto& chunk : g.chunks) {
                 const auto groups = static_cast<GLuint>((chunk.count + 255) / 256);
                 const std::uint32_t zero = 0;
-                glClearNamedBufferData(tile_counts.get(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT,
-                                       &zero);
+                for (const GLuint counts : {tile_counts.get(), tile_counts_large.get()}) {
+                    glClearNamedBufferData(counts, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT,
+                                           &zero);
+                }
+                if (sphere_bin_capacity < chunk.count) {
+                    sphere_bin_capacity = chunk.count;
+                    sphere_bins = gl::make_buffer(chunk.count * sizeof(std::uint32_t), nullptr);
+                    sphere_slots =
+                        gl::make_buffer(chunk.count * 4 * sizeof(std::uint32_t), nullptr);
+                    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 16, sphere_bins.get());
+                    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, sphere_slots.get());
+                }
                 for (const GLuint p : {tile_count_program.get(), tile_sum_program.get(),
                                        tile_scan_program.get(), tile_fill_program.get(), shade}) {
                     batch_uniforms(p, b, g, chunk, 0);

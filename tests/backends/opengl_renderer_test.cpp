@@ -23,6 +23,7 @@
 #include <memory>
 #include <optional>
 #include <random>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -585,6 +586,112 @@ TEST_F(OpenGLRendererTest, OneSphereFromAboveInEachMode) {
     const Framebuffer def = render(r, camera, settings(w, h, ""));
     const Framebuffer exact = render(r, camera, settings(w, h, "exact"));
     EXPECT_EQ(differences(def, exact), "");
+}
+
+TEST_F(OpenGLRendererTest, SpheresOfEverySizeAndDepthAreFiledWhereTheyReach) {
+    // The compute rasteriser files a sphere under every 8 × 8 tile its bounds reach and under
+    // the depth bucket of its nearest point: from 1.3 to 40 pixels in radius (one tile to a
+    // 10 × 10 block, the 2 × 2 fast path and the other), placed off the tile grid, at depths
+    // from the front to the back of the scene. Every pixel must be the analytic one.
+    constexpr int w = 320, h = 256;
+    constexpr double pixel = 0.01;
+    const Camera camera = ortho_down(h, pixel);  // eye at z = 2
+    const Grid g(camera, w, h);
+    // Fractions of the largest with few bits, so that the half-float radius word holds them
+    // exactly and the analytic rims are the drawn ones.
+    const std::array<double, 9> radii_px = {1.25, 2.5, 3.75, 5.625, 7.5, 11.25, 17.5, 26.25, 40.0};
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> jitter(0.0, 8.0);
+    std::vector<Expected> spheres;
+    ParticleBatch b;
+    b.name = "sizes";
+    double x = -g.half_width + 2 * pixel;
+    double row_y = g.half_height - 2 * pixel;
+    double row_height = 0.0;
+    for (int k = 0; k < 27; ++k) {
+        const double r = radii_px[static_cast<std::size_t>(k) % radii_px.size()] * pixel;
+        const double dx = jitter(rng) * pixel;
+        if (x + dx + 2 * r > g.half_width - 2 * pixel) {
+            x = -g.half_width + 2 * pixel;
+            row_y -= row_height + 2 * pixel;
+            row_height = 0.0;
+        }
+        const double z = -1.5 + 2.4 * (k % 5) / 4.0;
+        const Sphere s = make_sphere(static_cast<float>(x + dx + r),
+                                     static_cast<float>(row_y - r - jitter(rng) * pixel),
+                                     static_cast<float>(z), static_cast<float>(r));
+        if (s.c.y - s.r < -g.half_height + pixel) {
+            break;
+        }
+        x += dx + 2 * r + 2 * pixel;
+        row_height = std::max(row_height, 2 * r + 8 * pixel);
+        b.spheres.emplace_back(glm::vec3(s.c), static_cast<float>(s.r));
+        b.ids.push_back(kBigId + static_cast<std::uint64_t>(k));
+        spheres.push_back(
+            {s, 1u, kBigId + static_cast<std::uint64_t>(k), glm::vec3(0.6f, 0.4f, 0.2f)});
+    }
+    ASSERT_GE(spheres.size(), 18u) << "the layout must hold two of every size";
+    b.coloring.color = glm::vec3(0.6f, 0.4f, 0.2f);
+    Scene scene;
+    scene.particles.push_back(b);
+    OpenGLRenderer r;
+    r.set_scene(scene);
+    for (const char* mode : {"flat", "exact"}) {
+        SCOPED_TRACE(mode);
+        const Framebuffer fb = render(r, camera, settings(w, h, mode));
+        check_opaque_spheres(fb, scene, camera, spheres, mode);
+        for (std::size_t k = 0; k < spheres.size(); ++k) {
+            std::size_t unsure = 0;
+            const std::size_t want = analytic_coverage(g, spheres[k].sphere, &unsure);
+            const auto covered =
+                static_cast<std::size_t>(std::count(fb.id.begin(), fb.id.end(), spheres[k].id));
+            EXPECT_GE(covered, want) << "sphere " << k;
+            EXPECT_LE(covered, want + unsure) << "sphere " << k;
+        }
+    }
+}
+
+TEST_F(OpenGLRendererTest, AStaircaseAcrossTheDepthBucketsShowsItsNearestAsEmbreeDoes) {
+    // Sixteen equal spheres in a staircase seen from above, each a step to the side of and
+    // farther than the last, so each shows a crescent beside the one in front: their nearest
+    // points lie two depth buckets apart, every pixel stops in another, and the crescents must
+    // be Embree's. About 20 pixels in radius: the compute rasteriser draws them all.
+    Scene scene;
+    ParticleBatch b;
+    b.name = "staircase";
+    for (int k = 0; k < 16; ++k) {
+        b.spheres.emplace_back(-0.25f + 0.0333f * static_cast<float>(k), 0.0f,
+                               -0.1f * static_cast<float>(k), 0.111f);
+        b.ids.push_back(kBigId + static_cast<std::uint64_t>(k));
+        b.coloring.scalar.push_back(static_cast<float>(k) / 15.0f);
+    }
+    scene.particles.push_back(b);
+    for (const Projection projection : {Projection::orthographic, Projection::perspective}) {
+        SCOPED_TRACE(projection == Projection::orthographic ? "orthographic" : "perspective");
+        Camera camera;
+        camera.projection = projection;
+        camera.eye = glm::vec3(0.0f, 0.0f, 2.0f);
+        camera.look_at = glm::vec3(0.0f);
+        camera.up = glm::vec3(0.0f, 1.0f, 0.0f);
+        camera.ortho_height = 1.0f;
+        camera.fov_y_degrees = 30.0f;
+        camera.auto_fit = false;
+        auto embree = create_renderer("embree");
+        embree->set_scene(scene);
+        Framebuffer reference;
+        embree->render(camera, settings(240, 180, ""), reference);
+        OpenGLRenderer gl;
+        gl.set_scene(scene);
+        const Framebuffer got = render(gl, camera, settings(240, 180, "exact"));
+        std::set<std::uint64_t> seen;
+        for (std::size_t i = 0; i < got.pixel_count(); ++i) {
+            seen.insert(got.id[i]);
+        }
+        EXPECT_EQ(seen.size(), 17u) << "every sphere and the background are seen";
+        const auto c = compare_framebuffers(reference, got, CompareThresholds{});
+        EXPECT_LE(c.id_mismatch_share, 0.002) << c.id_mismatch_pixels << " pixels differ";
+        EXPECT_LE(c.depth_error_p99, 1e-5);
+    }
 }
 
 TEST_F(OpenGLRendererTest, LargeAndOffScreenSpheresTakeTheQuadPath) {

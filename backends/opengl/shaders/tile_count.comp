@@ -1,19 +1,40 @@
-// Counts, per 8 × 8 tile and depth bucket, the small opaque spheres of the chunk whose pixels reach into it.
+// Counts, per 8 × 8 tile and depth bucket, the small opaque spheres of the chunk whose pixels
+// reach into it, and notes how each sphere was binned; a sphere of at most 2 × 2 tiles keeps the
+// slots its atomics gave it, so that tile_fill.comp needs neither atomics nor its bounds again.
 layout(local_size_x = 256) in;
 
 void main() {
     const uint i = gl_GlobalInvocationID.x;
+    if (i >= u_count) {
+        return;
+    }
     ivec2 lo;
     ivec2 hi;
-    if (i >= u_count || !sphere_pixels(i, lo, hi)) {
+    if (!sphere_pixels(i, lo, hi)) {
+        sphere_bin[i] = kNotBinned;
         return;
     }
     const int nx = tiles_x();
     const uvec4 p = packed_particle[i];
     const uint bucket = depth_bucket(lowest_depth(uintBitsToFloat(p.xyz), particle_radius(p.w)));
-    for (int ty = lo.y / kTile; ty <= hi.y / kTile; ++ty) {
-        for (int tx = lo.x / kTile; tx <= hi.x / kTile; ++tx) {
-            atomicAdd(tile_count[uint(ty * nx + tx) * kBuckets + bucket], 1u);
+    const ivec2 first = lo / kTile;
+    const ivec2 last = hi / kTile;
+    if (all(lessThanEqual(last - first, ivec2(1))) && first.x < 4096 && first.y < 4096) {
+        uvec4 slots = uvec4(0u);
+        for (int ty = first.y; ty <= last.y; ++ty) {
+            for (int tx = first.x; tx <= last.x; ++tx) {
+                slots[(ty - first.y) * 2 + tx - first.x] =
+                    atomicAdd(tile_count[uint(ty * nx + tx) * kBuckets + bucket], 1u);
+            }
+        }
+        sphere_slots[i] = slots;
+        sphere_bin[i] = binned_small(first, last - first, bucket);
+        return;
+    }
+    for (int ty = first.y; ty <= last.y; ++ty) {
+        for (int tx = first.x; tx <= last.x; ++tx) {
+            atomicAdd(tile_count_large[uint(ty * nx + tx) * kBuckets + bucket], 1u);
         }
     }
+    sphere_bin[i] = kBinnedLarge;
 }

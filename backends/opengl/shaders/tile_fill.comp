@@ -1,27 +1,52 @@
-// Writes each small opaque sphere of the chunk into its bucket's list in the tiles it reaches; the list
-// capacity (u_capacity) was checked against the total the scan found.
+// Writes each small opaque sphere of the chunk into its bucket's list in the tiles it reaches:
+// a sphere of at most 2 × 2 tiles at the slots tile_count.comp noted, a larger one after them
+// with an atomic. The list capacity (u_capacity) was checked against the total the scan found.
 layout(local_size_x = 256) in;
 
 uniform uint u_capacity;
 
+void file_at(uint at, uint i) {
+    if (at < u_capacity) {
+        tile_list[at] = i;
+    }
+}
+
 void main() {
     const uint i = gl_GlobalInvocationID.x;
-    ivec2 lo;
-    ivec2 hi;
-    if (i >= u_count || !sphere_pixels(i, lo, hi)) {
+    if (i >= u_count) {
         return;
     }
+    const uint bin = sphere_bin[i];
     const int nx = tiles_x();
+    if ((bin & 0x80000000u) != 0u) {
+        const ivec2 first = ivec2(bin & 0xfffu, (bin >> 12) & 0xfffu);
+        const ivec2 last = first + ivec2((bin >> 24) & 1u, (bin >> 25) & 1u);
+        const uint bucket = (bin >> 26) & 0x1fu;
+        const uvec4 slots = sphere_slots[i];
+        for (int ty = first.y; ty <= last.y; ++ty) {
+            for (int tx = first.x; tx <= last.x; ++tx) {
+                const uint tile = uint(ty * nx + tx);
+                file_at(tile_base[tile] + tile_offset[tile * kBuckets + bucket] +
+                            slots[(ty - first.y) * 2 + tx - first.x],
+                        i);
+            }
+        }
+        return;
+    }
+    ivec2 lo;
+    ivec2 hi;
+    if (bin != kBinnedLarge || !sphere_pixels(i, lo, hi)) {
+        return;
+    }
     const uvec4 p = packed_particle[i];
     const uint bucket = depth_bucket(lowest_depth(uintBitsToFloat(p.xyz), particle_radius(p.w)));
     for (int ty = lo.y / kTile; ty <= hi.y / kTile; ++ty) {
         for (int tx = lo.x / kTile; tx <= hi.x / kTile; ++tx) {
             const uint tile = uint(ty * nx + tx);
             const uint t = tile * kBuckets + bucket;
-            const uint at = tile_base[tile] + tile_offset[t] + atomicAdd(tile_count[t], 1u);
-            if (at < u_capacity) {
-                tile_list[at] = i;
-            }
+            file_at(tile_base[tile] + tile_offset[t] + tile_count[t] +
+                        atomicAdd(tile_count_large[t], 1u),
+                    i);
         }
     }
 }

@@ -1,5 +1,6 @@
 // Per tile, one invocation: where each depth bucket's list starts within the tile's lists, and
-// the tile's total for tile_scan.comp; the counts are zeroed for tile_fill.comp to count again.
+// the tile's total for tile_scan.comp; the large spheres' counts are zeroed for tile_fill.comp
+// to count them again (the small ones' stay: the large ones are filed after them).
 layout(local_size_x = 256) in;
 
 void main() {
@@ -11,8 +12,8 @@ void main() {
     for (uint b = 0u; b < kBuckets; ++b) {
         const uint t = tile * kBuckets + b;
         tile_offset[t] = sum;
-        sum += tile_count[t];
-        tile_count[t] = 0u;
+        sum += tile_count[t] + tile_count_large[t];
+        tile_count_large[t] = 0u;
     }
     tile_base[tile] = sum;
 }

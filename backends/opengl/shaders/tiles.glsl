@@ -10,9 +10,24 @@ layout(std430, binding = 1) readonly buffer Packed {
 layout(std430, binding = 3) readonly buffer Opacities {
     float item_opacity[];
 };
+// Per tile and bucket ([tile * kBuckets + bucket]): the spheres of at most 2 × 2 tiles, each of
+// which notes its slot in every tile's list as it counts itself (tile_count.comp), so that
+// tile_fill.comp files it without atomics; and the larger ones, counted apart and filed after
+// them with an atomic each.
 layout(std430, binding = 11) buffer TileCount {
-    uint tile_count[];  // spheres per tile and bucket (tile_count.comp), then filled so far
-};                      // (tile_fill.comp); [tile * kBuckets + bucket]
+    uint tile_count[];
+};
+layout(std430, binding = 15) buffer TileCountLarge {
+    uint tile_count_large[];  // counted, then zeroed (tile_sum.comp) and filled so far
+};
+// Per sphere of the chunk: how tile_count.comp binned it (see binned_small), and, for a small
+// one, its slots in the lists of its tiles (x then y: [dy * 2 + dx]).
+layout(std430, binding = 16) buffer SphereBin {
+    uint sphere_bin[];
+};
+layout(std430, binding = 17) buffer SphereSlots {
+    uvec4 sphere_slots[];
+};
 layout(std430, binding = 12) buffer TileOffset {
     uint tile_offset[];  // where each bucket's list starts within its tile's (tile_sum.comp)
 };
@@ -27,7 +42,7 @@ uniform uint u_count;
 uniform float u_largest_area;  // pixels: spheres with larger bounds are drawn as quads
 
 const int kTile = 8;
-const uint kBuckets = 32u;  // opengl_renderer.cpp's
+const uint kBuckets = 32u;  // opengl_renderer.cpp's; at most 32 (5 bits of sphere_bin)
 
 // A bound below every eye depth sphere (c, r) gives a pixel, in either mode (exact depth is at
 // least c_z - r; flat mode draws the centre's depth).
@@ -46,6 +61,16 @@ float bucket_position(float d) {
 
 uint depth_bucket(float d) {
     return uint(bucket_position(d));
+}
+
+// sphere_bin values: 0 not this rasteriser's, 1 large (binned again by tile_fill.comp), else a
+// small one: bit 31 set, first tile x (bits 0-11) and y (12-23), one more tile across (24) and
+// down (25), bucket (26-30).
+const uint kNotBinned = 0u;
+const uint kBinnedLarge = 1u;
+uint binned_small(ivec2 first_tile, ivec2 more, uint bucket) {
+    return 0x80000000u | uint(first_tile.x) | (uint(first_tile.y) << 12) | (uint(more.x) << 24) |
+           (uint(more.y) << 25) | (bucket << 26);
 }
 
 // Where bucket b of a tile's lists starts in tile_list (b = kBuckets: where the tile's end).

@@ -129,7 +129,18 @@ struct OpenGLRenderer::Impl {
 
     // With profiling on, the frame waits for the GPU at the passes' boundaries and notes the
     // time (GPU timestamp queries are not reliable on llvmpipe, which runs commands at flushes).
-    enum Mark { kBegin, kStart, kRasterised, kBinned, kTilesShaded, kTranslucent, kMarks };
+    enum Mark {
+        kBegin,
+        kStart,
+        kRasterised,
+        kChunk,  // the last chunk's compute passes begin
+        kCounted,
+        kScanned,
+        kBinned,
+        kTilesShaded,
+        kTranslucent,
+        kMarks
+    };
     bool profiling = false;
     std::array<std::chrono::steady_clock::time_point, kMarks> marks{};
     std::array<bool, kMarks> marked{};
@@ -412,9 +423,11 @@ struct OpenGLRenderer::Impl {
                     uniform(p, "u_count", static_cast<unsigned>(chunk.count));
                     uniform(p, "u_largest_area", kLargestComputeArea);
                 }
+                mark(kChunk);
                 glUseProgram(tile_count_program.get());
                 glDispatchCompute(groups, 1, 1);
                 glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+                mark(kCounted);
                 glUseProgram(tile_sum_program.get());
                 glDispatchCompute(static_cast<GLuint>((tiles + 255) / 256), 1, 1);
                 glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
@@ -431,6 +444,7 @@ struct OpenGLRenderer::Impl {
                     tile_list = gl::make_buffer(tile_capacity * sizeof(std::uint32_t), nullptr);
                 }
                 glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 13, tile_list.get());
+                mark(kScanned);
                 uniform(tile_fill_program.get(), "u_capacity",
                         static_cast<unsigned>(tile_capacity));
                 glUseProgram(tile_fill_program.get());
@@ -905,9 +919,11 @@ std::vector<std::pair<std::string, double>> OpenGLRenderer::last_frame_passes() 
     if (m.marked[Impl::kBinned]) {
         out.emplace_back("rasterised (meshes, tubes, large spheres)",
                          ms(Impl::kStart, Impl::kRasterised));
-        out.emplace_back("compute: binning + shading of all but the last chunk",
-                         ms(Impl::kRasterised, Impl::kBinned));
-        out.emplace_back("compute: shading (last chunk)", ms(Impl::kBinned, Impl::kTilesShaded));
+        out.emplace_back("compute: earlier chunks", ms(Impl::kRasterised, Impl::kChunk));
+        out.emplace_back("compute: counting", ms(Impl::kChunk, Impl::kCounted));
+        out.emplace_back("compute: list offsets", ms(Impl::kCounted, Impl::kScanned));
+        out.emplace_back("compute: filing", ms(Impl::kScanned, Impl::kBinned));
+        out.emplace_back("compute: shading", ms(Impl::kBinned, Impl::kTilesShaded));
         out.emplace_back("translucent (sorted)", ms(Impl::kTilesShaded, Impl::kTranslucent));
     } else {
         out.emplace_back("rasterised (everything opaque)", ms(Impl::kStart, Impl::kRasterised));

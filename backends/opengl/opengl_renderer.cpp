@@ -596,9 +596,9 @@ struct OpenGLRenderer::Impl {
                 tbb::parallel_for(std::size_t{0}, chunk.count, [&](std::size_t k) {
                     const std::size_t i = chunk.first + k;
                     const float a = g.opacity_mode == 1 ? g.item_opacity[i] : g.opacity;
-                    items[at + k] = {a > 0.0f && a < 1.0f ? key_of(glm::vec3(spheres[i])) : -1.0f,
-                                     static_cast<std::uint32_t>((b << 16) | c),
-                                     static_cast<std::uint32_t>(k)};
+                    items[at + k] = {
+                        a > 0.0f && a < 1.0f ? key_of(glm::vec3(spheres[g.source[i]])) : -1.0f,
+                        static_cast<std::uint32_t>((b << 16) | c), static_cast<std::uint32_t>(k)};
                 });
             }
         }
@@ -776,7 +776,8 @@ struct OpenGLRenderer::Impl {
                 if (object == kNoObject) {
                     out.id[d] = 0;
                 } else if (object <= particle_objects) {
-                    out.id[d] = scene->particles[object - 1].id(ids[4 * s + 1]);
+                    out.id[d] =
+                        scene->particles[object - 1].id(batches[object - 1].source[ids[4 * s + 1]]);
                 } else {
                     out.id[d] = ids[4 * s + 1];
                 }

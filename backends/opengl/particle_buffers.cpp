@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstring>
 
+#include "backends/opengl/spatial_order.h"
 #include "backends/shading.h"
 
 namespace granary::render::gl {
@@ -27,12 +28,14 @@ GpuParticleBatch upload_particles(const ParticleBatch& batch, std::size_t chunk_
         largest = std::max(largest, s.w);
     }
     out.radius_scale = largest > 0.0f ? largest : 1.0f;
+    out.source = morton_order(batch.spheres);
+    const auto& source = out.source;
     out.opacity_mode = batch.opacity.scalar.empty() ? 0 : 1;
     out.opacity = batch.opacity.opacity;
     if (out.opacity_mode == 1) {
         out.item_opacity.resize(n);
         tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
-            out.item_opacity[i] = shading::item_opacity(batch.opacity, i);
+            out.item_opacity[i] = shading::item_opacity(batch.opacity, source[i]);
         });
         for (const float a : out.item_opacity) {
             out.has_opaque = out.has_opaque || shading::is_opaque(a);
@@ -49,7 +52,7 @@ GpuParticleBatch upload_particles(const ParticleBatch& batch, std::size_t chunk_
         chunk.count = std::min(chunk_particles, n - first);
         std::vector<std::uint32_t> packed(4 * chunk.count);
         tbb::parallel_for(std::size_t{0}, chunk.count, [&](std::size_t k) {
-            const std::size_t i = first + k;
+            const std::size_t i = source[first + k];
             const glm::vec4& s = batch.spheres[i];
             const float t = out.color_mode == 0
                                 ? shading::ramp(coloring.scalar[i], mapping.lo, mapping.hi)
@@ -70,7 +73,11 @@ GpuParticleBatch upload_particles(const ParticleBatch& batch, std::size_t chunk_
         glVertexArrayAttribIFormat(vao, 1, 1, GL_UNSIGNED_INT, 12);
         glVertexArrayAttribBinding(vao, 1, 0);
         if (out.color_mode == 1) {
-            chunk.colors = make_buffer(chunk.count * sizeof(glm::vec3), &coloring.colors[first]);
+            std::vector<glm::vec3> colors(chunk.count);
+            tbb::parallel_for(std::size_t{0}, chunk.count, [&](std::size_t k) {
+                colors[k] = coloring.colors[source[first + k]];
+            });
+            chunk.colors = make_buffer(chunk.count * sizeof(glm::vec3), colors.data());
             out.gpu_bytes += chunk.count * sizeof(glm::vec3);
             glVertexArrayVertexBuffer(vao, 1, chunk.colors.get(), 0, sizeof(glm::vec3));
             glEnableVertexArrayAttrib(vao, 2);

@@ -2,9 +2,11 @@
 // Particle batches on the GPU, in chunks of at most a few million particles so that no single
 // buffer grows with the run: 16 bytes a particle (x y z float32, radius as a float16 fraction of
 // the batch's largest radius, colour map t as unorm16), plus per-item colours (12 bytes) or
-// opacities (4 bytes) only for batches that have them.
+// opacities (4 bytes) only for batches that have them. The particles go up in Morton order
+// (spatial_order.h); `source` maps a GPU index back to the batch's.
 
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "backends/opengl/gl_program.h"
@@ -16,7 +18,7 @@ namespace granary::render::gl {
 inline constexpr std::size_t kChunkParticles = std::size_t{1} << 22;
 
 struct ParticleChunk {
-    std::size_t first = 0;  ///< index of its first particle in the batch
+    std::size_t first = 0;  ///< GPU index of its first particle
     std::size_t count = 0;
     Buffer packed;
     Buffer colors;   ///< only with per-item colours
@@ -31,7 +33,10 @@ struct GpuParticleBatch {
     float radius_scale = 1.0f;
     int opacity_mode = 0;  ///< 0: one opacity, 1: per item
     float opacity = 1.0f;
-    /// Per-item opacity as uploaded (sorting needs it on the CPU); empty with one opacity.
+    /// The batch index of each GPU index (IDs and sorting need it on the CPU).
+    std::vector<std::uint32_t> source;
+    /// Per-item opacity as uploaded, by GPU index (sorting needs it on the CPU); empty with one
+    /// opacity.
     std::vector<float> item_opacity;
     bool has_opaque = false;
     bool has_translucent = false;

@@ -34,6 +34,23 @@ Buffer make_buffer(std::size_t bytes, const void* data, GLbitfield flags) {
     return b;
 }
 
+Texture buffer_texture(const Buffer& buffer, GLenum format, std::size_t texels, const char* what) {
+    GLint largest = 0;
+    glGetIntegerv(GL_MAX_TEXTURE_BUFFER_SIZE, &largest);
+    if (texels > static_cast<std::size_t>(largest)) {
+        throw Error(
+            fmt::format("{} of {} entries exceed this OpenGL's buffer textures ({} texels); "
+                        "draw fewer or smaller particles at a time",
+                        what, texels, largest));
+    }
+    GLuint name = 0;
+    glCreateTextures(GL_TEXTURE_BUFFER, 1, &name);
+    Texture t(name);
+    glTextureBuffer(name, format, buffer.get());
+    check_gl("making a buffer texture");
+    return t;
+}
+
 void check_gl(const char* what) {
     const GLenum e = glGetError();
     if (e != GL_NO_ERROR) {

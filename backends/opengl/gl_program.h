@@ -54,6 +54,11 @@ using Program = Handle<delete_program>;
 /// A buffer of `bytes` bytes holding `data` (may be null), immutable storage.
 Buffer make_buffer(std::size_t bytes, const void* data, GLbitfield flags = 0);
 
+/// A buffer texture over all of `buffer`, read as texels of `format` (e.g. GL_RGBA32UI): shaders
+/// read big tables through these (see common.glsl). Throws when the buffer holds more texels than
+/// the driver's GL_MAX_TEXTURE_BUFFER_SIZE; `what` names the table in that message.
+Texture buffer_texture(const Buffer& buffer, GLenum format, std::size_t texels, const char* what);
+
 /// Links a program from embedded shader files, each stage given as its file names in order
 /// (e.g. {"common.glsl", "sphere.frag"}), after `#version 450 core` and `defines` (lines such
 /// as "#define MODE_EXACT 1"). Throws granary::Error with the file names and the driver's log.

@@ -107,7 +107,11 @@ struct OpenGLRenderer::Impl {
     std::vector<gl::GpuParticleBatch> batches;
     std::vector<GpuMesh> meshes;
     std::vector<GpuTubes> tubes;
-    std::map<std::string, Buffer> colormaps;
+    struct ColorMapTable {
+        Buffer entries;
+        gl::Texture texels;
+    };
+    std::map<std::string, ColorMapTable> colormaps;
     std::map<std::string, int> colormap_entries;
     Bounds bounds;
     double upload_seconds = 0.0;
@@ -157,6 +161,9 @@ struct OpenGLRenderer::Impl {
     // The compute rasteriser's tiles: counts per tile and depth bucket, the buckets' list offsets
     // within their tile, each tile's list offset (and the total), the lists.
     Buffer tile_counts, tile_counts_large, tile_offsets, tile_bases, tile_list;
+    // The same as buffer textures for the passes that read them (tiles.glsl).
+    gl::Texture tile_offset_texels, tile_base_texels, tile_list_texels, sphere_bin_texels,
+        sphere_slot_texels;
     // Per sphere of a chunk: how it was binned, and a small one's slots (tiles.glsl).
     Buffer sphere_bins, sphere_slots;
     std::size_t sphere_bin_capacity = 0;
@@ -232,13 +239,13 @@ struct OpenGLRenderer::Impl {
                 entries[k] = glm::vec4(
                     map.sample_linear(static_cast<float>(k) / (kColorMapEntries - 1)), 0.0f);
             });
-            it = colormaps
-                     .emplace(name,
-                              gl::make_buffer(entries.size() * sizeof(glm::vec4), entries.data()))
-                     .first;
+            Buffer table = gl::make_buffer(entries.size() * sizeof(glm::vec4), entries.data());
+            gl::Texture texels =
+                gl::buffer_texture(table, GL_RGBA32F, entries.size(), "a colour map");
+            it = colormaps.emplace(name, ColorMapTable{std::move(table), std::move(texels)}).first;
             colormap_entries[name] = static_cast<int>(entries.size());
         }
-        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, it->second.get());
+        glBindTextureUnit(3, it->second.texels.get());
         uniform(program, "u_colormap_entries", colormap_entries[name]);
     }
 
@@ -267,6 +274,10 @@ struct OpenGLRenderer::Impl {
                                             GL_DYNAMIC_STORAGE_BIT);
         tile_offsets = gl::make_buffer(tiles * kDepthBuckets * sizeof(std::uint32_t), nullptr);
         tile_bases = gl::make_buffer((tiles + 1) * sizeof(std::uint32_t), nullptr);
+        tile_offset_texels = gl::buffer_texture(tile_offsets, GL_R32UI, tiles * kDepthBuckets,
+                                                "the tiles' bucket offsets");
+        tile_base_texels =
+            gl::buffer_texture(tile_bases, GL_R32UI, tiles + 1, "the tiles' list offsets");
         GLuint f = 0;
         glCreateFramebuffers(1, &f);
         fbo = gl::Framebuffer(f);
@@ -307,7 +318,7 @@ struct OpenGLRenderer::Impl {
         if (g.color_mode == 0) {
             bind_colormap(p, scene->particles[b].coloring.mapping.colormap);
         }
-        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, chunk.packed.get());
+        glBindTextureUnit(4, chunk.packed_texels.get());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2,
                          chunk.colors.get() != 0 ? chunk.colors.get() : dummy.get());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3,
@@ -414,6 +425,10 @@ struct OpenGLRenderer::Impl {
                     sphere_bins = gl::make_buffer(chunk.count * sizeof(std::uint32_t), nullptr);
                     sphere_slots =
                         gl::make_buffer(chunk.count * 4 * sizeof(std::uint32_t), nullptr);
+                    sphere_bin_texels =
+                        gl::buffer_texture(sphere_bins, GL_R32UI, chunk.count, "the spheres' bins");
+                    sphere_slot_texels = gl::buffer_texture(sphere_slots, GL_RGBA32UI, chunk.count,
+                                                            "the spheres' slots");
                     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 16, sphere_bins.get());
                     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, sphere_slots.get());
                 }
@@ -426,14 +441,15 @@ struct OpenGLRenderer::Impl {
                 mark(kChunk);
                 glUseProgram(tile_count_program.get());
                 glDispatchCompute(groups, 1, 1);
-                glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+                glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT);
                 mark(kCounted);
                 glUseProgram(tile_sum_program.get());
                 glDispatchCompute(static_cast<GLuint>((tiles + 255) / 256), 1, 1);
-                glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+                glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT);
                 glUseProgram(tile_scan_program.get());
                 glDispatchCompute(1, 1, 1);
-                glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+                glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT |
+                                GL_BUFFER_UPDATE_BARRIER_BIT);
                 // The lists' total decides their buffer: one small read back per chunk.
                 std::uint32_t total = 0;
                 glGetNamedBufferSubData(tile_bases.get(),
@@ -442,14 +458,20 @@ struct OpenGLRenderer::Impl {
                 if (total > tile_capacity || tile_list.get() == 0) {
                     tile_capacity = std::max<std::size_t>(total + total / 2, 1024);
                     tile_list = gl::make_buffer(tile_capacity * sizeof(std::uint32_t), nullptr);
+                    tile_list_texels = gl::buffer_texture(tile_list, GL_R32UI, tile_capacity,
+                                                          "the tiles' sphere lists");
                 }
                 glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 13, tile_list.get());
+                const GLuint texels[5] = {tile_list_texels.get(), tile_base_texels.get(),
+                                          tile_offset_texels.get(), sphere_bin_texels.get(),
+                                          sphere_slot_texels.get()};
+                glBindTextures(5, 5, texels);  // tiles.glsl's units 5 to 9
                 mark(kScanned);
                 uniform(tile_fill_program.get(), "u_capacity",
                         static_cast<unsigned>(tile_capacity));
                 glUseProgram(tile_fill_program.get());
                 glDispatchCompute(groups, 1, 1);
-                glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+                glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT);
                 mark(kBinned);
                 glUseProgram(shade);
                 glDispatchCompute(static_cast<GLuint>(tiles_x), static_cast<GLuint>(tiles_y), 1);

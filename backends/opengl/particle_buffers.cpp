@@ -61,6 +61,8 @@ GpuParticleBatch upload_particles(const ParticleBatch& batch, std::size_t chunk_
             packed[4 * k + 3] = pack_radius_and_t(s.w, out.radius_scale, t);
         });
         chunk.packed = make_buffer(packed.size() * sizeof(std::uint32_t), packed.data());
+        chunk.packed_texels =
+            buffer_texture(chunk.packed, GL_RGBA32UI, chunk.count, "a chunk of particles");
         out.gpu_bytes += packed.size() * sizeof(std::uint32_t);
         GLuint vao = 0;
         glCreateVertexArrays(1, &vao);

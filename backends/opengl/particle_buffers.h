@@ -21,8 +21,9 @@ struct ParticleChunk {
     std::size_t first = 0;  ///< GPU index of its first particle
     std::size_t count = 0;
     Buffer packed;
-    Buffer colors;   ///< only with per-item colours
-    Buffer opacity;  ///< only with per-item opacity
+    Texture packed_texels;  ///< `packed` as a buffer texture (particle.glsl's u_particles)
+    Buffer colors;          ///< only with per-item colours
+    Buffer opacity;         ///< only with per-item opacity
     VertexArray vertex_array;
 };
 

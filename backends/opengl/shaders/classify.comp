@@ -3,9 +3,6 @@
 // screen) or, with the compute rasteriser, those too large for one of its invocations.
 layout(local_size_x = 64) in;
 
-layout(std430, binding = 1) readonly buffer Packed {
-    uvec4 packed_particle[];
-};
 layout(std430, binding = 3) readonly buffer Opacities {
     float item_opacity[];
 };
@@ -27,7 +24,7 @@ void main() {
     if (i >= u_count) {
         return;
     }
-    const uvec4 p = packed_particle[i];
+    const uvec4 p = particle_at(i);
     const float a = u_opacity_mode == 1 ? item_opacity[i] : u_opacity;
     vec2 c;
     vec2 h;

@@ -15,9 +15,9 @@ layout(std140, binding = 0) uniform Frame {
     vec4 lights2;      // shininess, 0, 0, 0
 } frame;
 
-layout(std430, binding = 5) readonly buffer ColorMapTable {
-    vec4 colormap_entry[];  // linear colour at t = k / (entries - 1)
-};
+// Tables read in inner loops are buffer textures, not storage buffers: Mesa's llvmpipe (22.x)
+// loads a storage buffer lane by lane in a scalar loop, a texel fetch as one vector gather.
+layout(binding = 3) uniform samplerBuffer u_colormap;  // linear colour at t = k / (entries - 1)
 uniform int u_colormap_entries;
 
 bool orthographic() {
@@ -123,7 +123,7 @@ float ramp(float v, float lo, float hi) {
 // (interpolated in sRGB, then decoded), so no shader decodes sRGB and every backend agrees.
 vec3 map_color(float t) {
     const int n = u_colormap_entries;
-    return colormap_entry[int(round(clamp(t, 0.0, 1.0) * float(n - 1)))].rgb;
+    return texelFetch(u_colormap, int(round(clamp(t, 0.0, 1.0) * float(n - 1)))).rgb;
 }
 
 float highlight(vec3 n, vec3 l, vec3 v) {

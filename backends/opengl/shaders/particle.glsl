@@ -2,12 +2,19 @@
 // (a fraction of the batch's largest radius) and the colour map's t as 16-bit unsigned
 // normalised: 16 bytes. Per-item colours and opacities, when a batch has them, come apart.
 
+layout(binding = 4) uniform usamplerBuffer u_particles;  // the chunk's packed particles
+
 uniform vec3 u_color;         // the batch's one colour (colour mode 2)
 uniform int u_color_mode;     // 0: scalar through the map, 1: per-item colour, 2: one colour
 uniform float u_radius_scale;  // the batch's largest radius
 uniform float u_opacity;       // the batch's one opacity (opacity mode 0)
 uniform int u_opacity_mode;    // 0: one opacity, 1: per item
 uniform int u_pass;            // 0: opaque items, 1: translucent ones
+
+// Particle i of the chunk: x y z bits, word.
+uvec4 particle_at(uint i) {
+    return texelFetch(u_particles, int(i));
+}
 
 float particle_radius(uint word) {
     return unpackHalf2x16(word).x * u_radius_scale;

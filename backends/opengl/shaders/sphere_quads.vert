@@ -1,9 +1,6 @@
 // Spheres as screen-aligned quads over their exact bounds, six vertices each, for the ones a
 // point sprite cannot cover and for translucent ones drawn in sorted order. Particles come from
-// storage buffers, in the order of `order`.
-layout(std430, binding = 1) readonly buffer Packed {
-    uvec4 packed_particle[];  // x y z bits, word
-};
+// the chunk's buffer texture, in the order of `order`.
 layout(std430, binding = 2) readonly buffer Colors {
     float item_color[];  // r g b per particle
 };
@@ -27,7 +24,7 @@ const vec2 kCorner[6] = vec2[](vec2(-1, -1), vec2(1, -1), vec2(1, 1), vec2(-1, -
 
 void main() {
     const uint i = order[u_order_first + uint(gl_VertexID) / 6u];
-    const uvec4 p = packed_particle[i];
+    const uvec4 p = particle_at(i);
     const vec3 center = uintBitsToFloat(p.xyz);
     const float r = particle_radius(p.w);
     const float a = u_opacity_mode == 1 ? item_opacity[i] : u_opacity;

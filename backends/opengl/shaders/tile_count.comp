@@ -15,7 +15,7 @@ void main() {
         return;
     }
     const int nx = tiles_x();
-    const uvec4 p = packed_particle[i];
+    const uvec4 p = particle_at(i);
     const uint bucket = depth_bucket(lowest_depth(uintBitsToFloat(p.xyz), particle_radius(p.w)));
     const ivec2 first = lo / kTile;
     const ivec2 last = hi / kTile;

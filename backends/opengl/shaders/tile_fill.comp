@@ -16,17 +16,17 @@ void main() {
     if (i >= u_count) {
         return;
     }
-    const uint bin = sphere_bin[i];
+    const uint bin = texelFetch(u_sphere_bin, int(i)).r;
     const int nx = tiles_x();
     if ((bin & 0x80000000u) != 0u) {
         const ivec2 first = ivec2(bin & 0xfffu, (bin >> 12) & 0xfffu);
         const ivec2 last = first + ivec2((bin >> 24) & 1u, (bin >> 25) & 1u);
         const uint bucket = (bin >> 26) & 0x1fu;
-        const uvec4 slots = sphere_slots[i];
+        const uvec4 slots = texelFetch(u_sphere_slots, int(i));
         for (int ty = first.y; ty <= last.y; ++ty) {
             for (int tx = first.x; tx <= last.x; ++tx) {
                 const uint tile = uint(ty * nx + tx);
-                file_at(tile_base[tile] + tile_offset[tile * kBuckets + bucket] +
+                file_at(tile_start(tile) + bucket_offset(tile, bucket) +
                             slots[(ty - first.y) * 2 + tx - first.x],
                         i);
             }
@@ -38,13 +38,13 @@ void main() {
     if (bin != kBinnedLarge || !sphere_pixels(i, lo, hi)) {
         return;
     }
-    const uvec4 p = packed_particle[i];
+    const uvec4 p = particle_at(i);
     const uint bucket = depth_bucket(lowest_depth(uintBitsToFloat(p.xyz), particle_radius(p.w)));
     for (int ty = lo.y / kTile; ty <= hi.y / kTile; ++ty) {
         for (int tx = lo.x / kTile; tx <= hi.x / kTile; ++tx) {
             const uint tile = uint(ty * nx + tx);
             const uint t = tile * kBuckets + bucket;
-            file_at(tile_base[tile] + tile_offset[t] + tile_count[t] +
+            file_at(tile_start(tile) + bucket_offset(tile, bucket) + tile_count[t] +
                         atomicAdd(tile_count_large[t], 1u),
                     i);
         }

@@ -25,8 +25,11 @@ void main() {
     const int nx = tiles_x();
     const uint tile = gl_WorkGroupID.y * uint(nx) + gl_WorkGroupID.x;
     const ivec2 px = ivec2(gl_GlobalInvocationID.xy);
-    if (any(greaterThanEqual(px, ivec2(frame.extent.zw)))) {
-        return;
+    const uint base = tile_start(tile);
+    const uint last = tile_start(tile + 1u);
+    uint k = base;
+    if (k == last || any(greaterThanEqual(px, ivec2(frame.extent.zw)))) {
+        return;  // an empty tile (most of a typical image) costs two loads a pixel
     }
     vec3 origin;
     vec3 direction;
@@ -34,16 +37,14 @@ void main() {
     const float cosine = dot(direction, frame.forward.xyz);
     float best_depth = imageLoad(u_eye_depth, px).r;
     uint best = 0xffffffffu;
-    const uint last = list_start(tile, kBuckets);
-    uint k = list_start(tile, 0u);
     for (uint b = 0u; b < kBuckets && k < last; ++b) {
         if (bucket_position(best_depth) + kBucketMargin < float(b)) {
             break;
         }
-        const uint end = list_start(tile, b + 1u);
+        const uint end = b + 1u == kBuckets ? last : base + bucket_offset(tile, b + 1u);
         for (; k < end; ++k) {
-            const uint i = tile_list[k];
-            const uvec4 p = packed_particle[i];
+            const uint i = texelFetch(u_tile_list, int(k)).r;
+            const uvec4 p = particle_at(i);
             const vec3 c = uintBitsToFloat(p.xyz);
             const float t = sphere_entry(origin, direction, c, particle_radius(p.w));
             if (t < 0.0) {
@@ -63,7 +64,7 @@ void main() {
     if (best == 0xffffffffu) {
         return;
     }
-    const uvec4 p = packed_particle[best];
+    const uvec4 p = particle_at(best);
     const vec3 center = uintBitsToFloat(p.xyz);
     const float r = particle_radius(p.w);
     const float t = max(sphere_entry(origin, direction, center, r), 0.0);

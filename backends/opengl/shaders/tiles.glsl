@@ -4,9 +4,6 @@
 // whose nearest possible depth lies in each of kBuckets equal slices of the scene's depths, near
 // to far. A pixel can then stop at the first slice that begins beyond what it already has.
 
-layout(std430, binding = 1) readonly buffer Packed {
-    uvec4 packed_particle[];  // x y z bits, word
-};
 layout(std430, binding = 3) readonly buffer Opacities {
     float item_opacity[];
 };
@@ -37,6 +34,12 @@ layout(std430, binding = 14) buffer TileBase {
 layout(std430, binding = 13) buffer TileList {
     uint tile_list[];  // sphere indices of the chunk, tile by tile, bucket by bucket
 };
+// The same offsets, lists and bins, read as buffer textures where they are read most.
+layout(binding = 5) uniform usamplerBuffer u_tile_list;
+layout(binding = 6) uniform usamplerBuffer u_tile_base;
+layout(binding = 7) uniform usamplerBuffer u_tile_offset;
+layout(binding = 8) uniform usamplerBuffer u_sphere_bin;
+layout(binding = 9) uniform usamplerBuffer u_sphere_slots;
 
 uniform uint u_count;
 uniform float u_largest_area;  // pixels: spheres with larger bounds are drawn as quads
@@ -73,9 +76,12 @@ uint binned_small(ivec2 first_tile, ivec2 more, uint bucket) {
            (uint(more.y) << 25) | (bucket << 26);
 }
 
-// Where bucket b of a tile's lists starts in tile_list (b = kBuckets: where the tile's end).
-uint list_start(uint tile, uint b) {
-    return b == kBuckets ? tile_base[tile + 1u] : tile_base[tile] + tile_offset[tile * kBuckets + b];
+// Where tile's lists start in tile_list; bucket b's start there plus its offset.
+uint tile_start(uint tile) {
+    return texelFetch(u_tile_base, int(tile)).r;
+}
+uint bucket_offset(uint tile, uint b) {
+    return texelFetch(u_tile_offset, int(tile * kBuckets + b)).r;
 }
 
 int tiles_x() {
@@ -88,7 +94,7 @@ int tiles_y() {
 // The pixels [lo, hi] (inclusive, clamped to the image) whose centres can lie inside sphere i,
 // when it is this rasteriser's (opaque in this pass, on screen, small enough).
 bool sphere_pixels(uint i, out ivec2 lo, out ivec2 hi) {
-    const uvec4 p = packed_particle[i];
+    const uvec4 p = particle_at(i);
     const float a = u_opacity_mode == 1 ? item_opacity[i] : u_opacity;
     vec2 c;
     vec2 h;

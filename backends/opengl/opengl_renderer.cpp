@@ -160,10 +160,10 @@ struct OpenGLRenderer::Impl {
     gl::Texture color_target, depth_target, id_target, depth_buffer;
     // The compute rasteriser's tiles: counts per tile and depth bucket, the buckets' list offsets
     // within their tile, each tile's list offset (and the total), the lists.
-    Buffer tile_counts, tile_counts_large, tile_offsets, tile_bases, tile_list;
+    Buffer tile_counts, tile_counts_large, tile_offsets, tile_bases, tile_buckets, tile_list;
     // The same as buffer textures for the passes that read them (tiles.glsl).
-    gl::Texture tile_offset_texels, tile_base_texels, tile_list_texels, sphere_bin_texels,
-        sphere_slot_texels;
+    gl::Texture tile_offset_texels, tile_base_texels, tile_bucket_texels, tile_list_texels,
+        sphere_bin_texels, sphere_slot_texels;
     // Per sphere of a chunk: how it was binned, and a small one's slots (tiles.glsl).
     Buffer sphere_bins, sphere_slots;
     std::size_t sphere_bin_capacity = 0;
@@ -278,6 +278,9 @@ struct OpenGLRenderer::Impl {
                                                 "the tiles' bucket offsets");
         tile_base_texels =
             gl::buffer_texture(tile_bases, GL_R32UI, tiles + 1, "the tiles' list offsets");
+        tile_buckets = gl::make_buffer(tiles * sizeof(std::uint32_t), nullptr);
+        tile_bucket_texels =
+            gl::buffer_texture(tile_buckets, GL_R32UI, tiles, "the tiles' filled buckets");
         GLuint f = 0;
         glCreateFramebuffers(1, &f);
         fbo = gl::Framebuffer(f);
@@ -403,6 +406,7 @@ struct OpenGLRenderer::Impl {
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 12, tile_offsets.get());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 14, tile_bases.get());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 15, tile_counts_large.get());
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 18, tile_buckets.get());
         if (sphere_bins.get() != 0) {
             glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 16, sphere_bins.get());
             glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, sphere_slots.get());
@@ -462,10 +466,10 @@ struct OpenGLRenderer::Impl {
                                                           "the tiles' sphere lists");
                 }
                 glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 13, tile_list.get());
-                const GLuint texels[5] = {tile_list_texels.get(), tile_base_texels.get(),
+                const GLuint texels[6] = {tile_list_texels.get(),   tile_base_texels.get(),
                                           tile_offset_texels.get(), sphere_bin_texels.get(),
-                                          sphere_slot_texels.get()};
-                glBindTextures(5, 5, texels);  // tiles.glsl's units 5 to 9
+                                          sphere_slot_texels.get(), tile_bucket_texels.get()};
+                glBindTextures(5, 6, texels);  // tiles.glsl's units 5 to 10
                 mark(kScanned);
                 uniform(tile_fill_program.get(), "u_capacity",
                         static_cast<unsigned>(tile_capacity));

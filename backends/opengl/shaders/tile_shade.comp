@@ -1,5 +1,5 @@
 // One work group per 8 × 8 tile, one invocation per pixel: each pixel walks its tile's list
-// bucket by bucket, near to far, testing the spheres against the pixel-centre ray and keeping
+// bucket by bucket, near to far, skipping the empty ones, testing the spheres against the pixel-centre ray and keeping
 // the nearest (the lowest index on a tie, so the result does not depend on the list's order). It
 // stops at the first bucket that begins beyond the depth it has, which no sphere there can beat,
 // and shades the pixel once if its sphere is nearer than what is already there (rasterised
@@ -25,23 +25,27 @@ void main() {
     const int nx = tiles_x();
     const uint tile = gl_WorkGroupID.y * uint(nx) + gl_WorkGroupID.x;
     const ivec2 px = ivec2(gl_GlobalInvocationID.xy);
+    uint filled = texelFetch(u_tile_buckets, int(tile)).r;
+    if (filled == 0u || any(greaterThanEqual(px, ivec2(frame.extent.zw)))) {
+        return;  // an empty tile (most of a typical image) costs one load a pixel
+    }
     const uint base = tile_start(tile);
     const uint last = tile_start(tile + 1u);
-    uint k = base;
-    if (k == last || any(greaterThanEqual(px, ivec2(frame.extent.zw)))) {
-        return;  // an empty tile (most of a typical image) costs two loads a pixel
-    }
     vec3 origin;
     vec3 direction;
     pixel_ray(vec2(px) + 0.5, origin, direction);
     const float cosine = dot(direction, frame.forward.xyz);
     float best_depth = imageLoad(u_eye_depth, px).r;
     uint best = 0xffffffffu;
-    for (uint b = 0u; b < kBuckets && k < last; ++b) {
+    uint k = base + bucket_offset(tile, uint(findLSB(filled)));
+    while (filled != 0u) {
+        const uint b = uint(findLSB(filled));
         if (bucket_position(best_depth) + kBucketMargin < float(b)) {
             break;
         }
-        const uint end = b + 1u == kBuckets ? last : base + bucket_offset(tile, b + 1u);
+        filled &= filled - 1u;
+        // Empty buckets have no entries: this one ends where the next filled one starts.
+        const uint end = filled == 0u ? last : base + bucket_offset(tile, uint(findLSB(filled)));
         for (; k < end; ++k) {
             const uint i = texelFetch(u_tile_list, int(k)).r;
             const uvec4 p = particle_at(i);

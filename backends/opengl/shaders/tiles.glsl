@@ -31,6 +31,9 @@ layout(std430, binding = 12) buffer TileOffset {
 layout(std430, binding = 14) buffer TileBase {
     uint tile_base[];  // each tile's spheres (tile_sum.comp), then where its lists start
 };                     // (tile_scan.comp); [tiles]: the total
+layout(std430, binding = 18) buffer TileBuckets {
+    uint tile_buckets[];  // per tile: bit b set when bucket b holds a sphere (tile_sum.comp)
+};
 layout(std430, binding = 13) buffer TileList {
     uint tile_list[];  // sphere indices of the chunk, tile by tile, bucket by bucket
 };
@@ -40,12 +43,13 @@ layout(binding = 6) uniform usamplerBuffer u_tile_base;
 layout(binding = 7) uniform usamplerBuffer u_tile_offset;
 layout(binding = 8) uniform usamplerBuffer u_sphere_bin;
 layout(binding = 9) uniform usamplerBuffer u_sphere_slots;
+layout(binding = 10) uniform usamplerBuffer u_tile_buckets;
 
 uniform uint u_count;
 uniform float u_largest_area;  // pixels: spheres with larger bounds are drawn as quads
 
 const int kTile = 8;
-const uint kBuckets = 32u;  // opengl_renderer.cpp's; at most 32 (5 bits of sphere_bin)
+const uint kBuckets = 32u;  // opengl_renderer.cpp's; at most 32 (5 bits of sphere_bin, 1 of tile_buckets each)
 
 // A bound below every eye depth sphere (c, r) gives a pixel, in either mode (exact depth is at
 // least c_z - r; flat mode draws the centre's depth).

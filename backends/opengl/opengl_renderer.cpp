@@ -263,7 +263,7 @@ struct OpenGLRenderer::Impl {
         };
         color_target = make(GL_RGBA32F);
         depth_target = make(GL_R32F);
-        id_target = make(GL_RGBA32UI);
+        id_target = make(GL_RG32UI);  // object, index
         depth_buffer = make(GL_DEPTH_COMPONENT32F);
         tiles_x = (w + kTile - 1) / kTile;
         tiles_y = (h + kTile - 1) / kTile;
@@ -401,7 +401,7 @@ struct OpenGLRenderer::Impl {
         glMemoryBarrier(GL_FRAMEBUFFER_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
         glBindImageTexture(0, color_target.get(), 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA32F);
         glBindImageTexture(1, depth_target.get(), 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32F);
-        glBindImageTexture(2, id_target.get(), 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA32UI);
+        glBindImageTexture(2, id_target.get(), 0, GL_FALSE, 0, GL_READ_WRITE, GL_RG32UI);
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 11, tile_counts.get());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 12, tile_offsets.get());
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 14, tile_bases.get());
@@ -778,14 +778,14 @@ struct OpenGLRenderer::Impl {
         const auto n = out.pixel_count();
         std::vector<float> color(4 * n);
         std::vector<float> depth(n);
-        std::vector<std::uint32_t> ids(4 * n);
+        std::vector<std::uint32_t> ids(2 * n);
         glPixelStorei(GL_PACK_ALIGNMENT, 1);
         glNamedFramebufferReadBuffer(fbo.get(), GL_COLOR_ATTACHMENT0);
         glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, color.data());
         glNamedFramebufferReadBuffer(fbo.get(), GL_COLOR_ATTACHMENT1);
         glReadPixels(0, 0, w, h, GL_RED, GL_FLOAT, depth.data());
         glNamedFramebufferReadBuffer(fbo.get(), GL_COLOR_ATTACHMENT2);
-        glReadPixels(0, 0, w, h, GL_RGBA_INTEGER, GL_UNSIGNED_INT, ids.data());
+        glReadPixels(0, 0, w, h, GL_RG_INTEGER, GL_UNSIGNED_INT, ids.data());
         gl::check_gl("reading the framebuffer back");
         const std::size_t particle_objects = scene->particles.size();
         tbb::parallel_for(0, h, [&](int y) {
@@ -795,7 +795,7 @@ struct OpenGLRenderer::Impl {
             for (int x = 0; x < w; ++x) {
                 const std::size_t s = src_row + static_cast<std::size_t>(x);
                 const std::size_t d = dst_row + static_cast<std::size_t>(x);
-                const std::uint32_t object = ids[4 * s];
+                const std::uint32_t object = ids[2 * s];
                 out.object[d] = object;
                 out.depth[d] =
                     object == kNoObject ? std::numeric_limits<float>::infinity() : depth[s];
@@ -803,9 +803,9 @@ struct OpenGLRenderer::Impl {
                     out.id[d] = 0;
                 } else if (object <= particle_objects) {
                     out.id[d] =
-                        scene->particles[object - 1].id(batches[object - 1].source[ids[4 * s + 1]]);
+                        scene->particles[object - 1].id(batches[object - 1].source[ids[2 * s + 1]]);
                 } else {
-                    out.id[d] = ids[4 * s + 1];
+                    out.id[d] = ids[2 * s + 1];
                 }
             }
         });

@@ -12,7 +12,7 @@ layout(std430, binding = 2) readonly buffer Colors {
 };
 layout(binding = 0, rgba32f) uniform image2D u_color_image;
 layout(binding = 1, r32f) uniform image2D u_eye_depth;
-layout(binding = 2, rgba32ui) uniform uimage2D u_ids;
+layout(binding = 2, rg32ui) uniform uimage2D u_ids;
 
 uniform uint u_object;
 uniform uint u_index_base;

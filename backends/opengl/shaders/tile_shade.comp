@@ -5,7 +5,10 @@
 // and shades the pixel once if its sphere is nearer than what is already there (rasterised
 // geometry, earlier chunks). No atomics, no shared memory and no barriers: on llvmpipe a barrier
 // turns the whole shader into coroutines, which cost more than all the tests.
-layout(local_size_x = 8, local_size_y = 8) in;
+// Each invocation takes four pixels of a column of its tile (rows y, y + 2, y + 4, y + 6), so
+// each sphere is fetched once for four rays.
+layout(local_size_x = 8, local_size_y = 2) in;
+const int kRows = 4;
 
 layout(std430, binding = 2) readonly buffer Colors {
     float item_color[];
@@ -21,53 +24,9 @@ uniform uint u_index_base;
 // this shader compute bucket_position apart, and may round differently by an ulp.
 const float kBucketMargin = 1e-3;
 
-void main() {
-    const int nx = tiles_x();
-    const uint tile = gl_WorkGroupID.y * uint(nx) + gl_WorkGroupID.x;
-    const ivec2 px = ivec2(gl_GlobalInvocationID.xy);
-    uint filled = texelFetch(u_tile_buckets, int(tile)).r;
-    if (filled == 0u || any(greaterThanEqual(px, ivec2(frame.extent.zw)))) {
-        return;  // an empty tile (most of a typical image) costs one load a pixel
-    }
-    const uint base = tile_start(tile);
-    const uint last = tile_start(tile + 1u);
-    vec3 origin;
-    vec3 direction;
-    pixel_ray(vec2(px) + 0.5, origin, direction);
-    const float cosine = dot(direction, frame.forward.xyz);
-    float best_depth = imageLoad(u_eye_depth, px).r;
-    uint best = 0xffffffffu;
-    uint k = base + bucket_offset(tile, uint(findLSB(filled)));
-    while (filled != 0u) {
-        const uint b = uint(findLSB(filled));
-        if (bucket_position(best_depth) + kBucketMargin < float(b)) {
-            break;
-        }
-        filled &= filled - 1u;
-        // Empty buckets have no entries: this one ends where the next filled one starts.
-        const uint end = filled == 0u ? last : base + bucket_offset(tile, uint(findLSB(filled)));
-        for (; k < end; ++k) {
-            const uint i = texelFetch(u_tile_list, int(k)).r;
-            const uvec4 p = particle_at(i);
-            const vec3 c = uintBitsToFloat(p.xyz);
-            const float t = sphere_entry(origin, direction, c, particle_radius(p.w));
-            if (t < 0.0) {
-                continue;
-            }
-#ifdef MODE_EXACT
-            const float depth = t * cosine;
-#else
-            const float depth = to_eye(c).z;
-#endif
-            if (depth < best_depth || (depth == best_depth && best != 0xffffffffu && i < best)) {
-                best_depth = depth;
-                best = i;
-            }
-        }
-    }
-    if (best == 0xffffffffu) {
-        return;
-    }
+// Colour, eye depth and ID of pixel px, whose nearest sphere is sphere best at eye depth
+// best_depth.
+void shade_pixel(ivec2 px, vec3 origin, vec3 direction, uint best, float best_depth) {
     const uvec4 p = particle_at(best);
     const vec3 center = uintBitsToFloat(p.xyz);
     const float r = particle_radius(p.w);
@@ -81,4 +40,70 @@ void main() {
     imageStore(u_color_image, px, vec4(color, 1.0));
     imageStore(u_eye_depth, px, vec4(max(best_depth, 0.0)));
     imageStore(u_ids, px, uvec4(u_object, u_index_base + best, 0u, 0u));
+}
+
+void main() {
+    const int nx = tiles_x();
+    const uint tile = gl_WorkGroupID.y * uint(nx) + gl_WorkGroupID.x;
+    uint filled = texelFetch(u_tile_buckets, int(tile)).r;
+    const ivec2 first_px = ivec2(gl_WorkGroupID.xy) * kTile + ivec2(gl_LocalInvocationID.xy);
+    if (filled == 0u || first_px.x >= int(frame.extent.z) || first_px.y >= int(frame.extent.w)) {
+        return;  // an empty tile (most of a typical image) costs one load a pixel
+    }
+    const uint base = tile_start(tile);
+    const uint last = tile_start(tile + 1u);
+    vec3 origin[kRows];
+    vec3 direction[kRows];
+    float cosine[kRows];
+    float best_depth[kRows];
+    uint best[kRows];
+    float farthest = 0.0;
+    for (int j = 0; j < kRows; ++j) {
+        const ivec2 px = first_px + ivec2(0, 2 * j);
+        pixel_ray(vec2(px) + 0.5, origin[j], direction[j]);
+        cosine[j] = dot(direction[j], frame.forward.xyz);
+        // Rows below the image take part in the walk but are never drawn.
+        best_depth[j] = px.y < int(frame.extent.w) ? imageLoad(u_eye_depth, px).r : 0.0;
+        best[j] = 0xffffffffu;
+        farthest = max(farthest, best_depth[j]);
+    }
+    uint k = base + bucket_offset(tile, uint(findLSB(filled)));
+    while (filled != 0u) {
+        const uint b = uint(findLSB(filled));
+        if (bucket_position(farthest) + kBucketMargin < float(b)) {
+            break;
+        }
+        filled &= filled - 1u;
+        // Empty buckets have no entries: this one ends where the next filled one starts.
+        const uint end = filled == 0u ? last : base + bucket_offset(tile, uint(findLSB(filled)));
+        for (; k < end; ++k) {
+            const uint i = texelFetch(u_tile_list, int(k)).r;
+            const uvec4 p = particle_at(i);
+            const vec3 c = uintBitsToFloat(p.xyz);
+            const float r = particle_radius(p.w);
+#ifndef MODE_EXACT
+            const float flat_depth = to_eye(c).z;
+#endif
+            for (int j = 0; j < kRows; ++j) {
+                const float t = sphere_entry(origin[j], direction[j], c, r);
+#ifdef MODE_EXACT
+                const float depth = t * cosine[j];
+#else
+                const float depth = flat_depth;
+#endif
+                if (t >= 0.0 && (depth < best_depth[j] ||
+                                 (depth == best_depth[j] && best[j] != 0xffffffffu && i < best[j]))) {
+                    best_depth[j] = depth;
+                    best[j] = i;
+                }
+            }
+        }
+        farthest = max(max(best_depth[0], best_depth[1]), max(best_depth[2], best_depth[3]));
+    }
+    for (int j = 0; j < kRows; ++j) {
+        const ivec2 px = first_px + ivec2(0, 2 * j);
+        if (best[j] != 0xffffffffu && px.y < int(frame.extent.w)) {
+            shade_pixel(px, origin[j], direction[j], best[j], best_depth[j]);
+        }
+    }
 }

@@ -13,6 +13,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <glm/vec2.hpp>
 #include <limits>
@@ -96,6 +97,20 @@ std::string mode_define(std::string_view mode) {
     return mode == "sprite" ? "#define MODE_SPRITE 1\n"
            : mode == "flat" ? "#define MODE_FLAT 1\n"
                             : "#define MODE_EXACT 1\n";
+}
+
+// Whether the compute shading gives a SIMD lane a tile: forced by GRANARY_OPENGL_LANES, else on
+// Mesa's software rasterisers (GL_RENDERER "llvmpipe (...)", "softpipe").
+bool lanes_are_tiles(const std::string& renderer) {
+    if (const char* forced = std::getenv("GRANARY_OPENGL_LANES")) {
+        return std::string_view(forced) == "tiles";
+    }
+    for (const char* name : {"llvmpipe", "softpipe", "swrast", "SWR"}) {
+        if (renderer.find(name) != std::string::npos) {
+            return true;
+        }
+    }
+    return false;
 }
 
 }  // namespace
@@ -206,13 +221,18 @@ struct OpenGLRenderer::Impl {
 
     // The program of `stages` for `mode`, built on first use and kept in `cache`.
     static const Program& for_mode(std::map<std::string, Program>& cache, std::string_view mode,
-                                   const std::vector<gl::Stage>& stages) {
+                                   const std::vector<gl::Stage>& stages,
+                                   const std::string& defines = "") {
         auto& p = cache[std::string(mode)];
         if (p.get() == 0) {
-            p = gl::build_program(stages, mode_define(mode));
+            p = gl::build_program(stages, mode_define(mode) + defines);
         }
         return p;
     }
+    // A CPU rasteriser runs a work group's invocations as SIMD vectors on a few cores: the
+    // compute shading then gives each lane a tile (tile_shade.comp). GRANARY_OPENGL_LANES=tiles
+    // or pixels chooses either anywhere (the tests draw both on one device).
+    const bool cpu_rasteriser = lanes_are_tiles(context.renderer());
     const Program& points_for(std::string_view mode) {
         return for_mode(point_programs, mode,
                         {{GL_VERTEX_SHADER, {"common.glsl", "particle.glsl", "sphere_points.vert"}},
@@ -226,7 +246,8 @@ struct OpenGLRenderer::Impl {
     const Program& tile_shade_for(std::string_view mode) {
         return for_mode(tile_shade_programs, mode,
                         {{GL_COMPUTE_SHADER,
-                          {"common.glsl", "particle.glsl", "tiles.glsl", "tile_shade.comp"}}});
+                          {"common.glsl", "particle.glsl", "tiles.glsl", "tile_shade.comp"}}},
+                        cpu_rasteriser ? "#define LANES_ARE_TILES 1\n" : "");
     }
 
     void bind_colormap(GLuint program, const std::string& name) {
@@ -478,7 +499,12 @@ struct OpenGLRenderer::Impl {
                 glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT);
                 mark(kBinned);
                 glUseProgram(shade);
-                glDispatchCompute(static_cast<GLuint>(tiles_x), static_cast<GLuint>(tiles_y), 1);
+                if (cpu_rasteriser) {
+                    glDispatchCompute(static_cast<GLuint>((tiles + 7) / 8), 1, 1);
+                } else {
+                    glDispatchCompute(static_cast<GLuint>(tiles_x), static_cast<GLuint>(tiles_y),
+                                      1);
+                }
                 glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
             }
         }

@@ -19,6 +19,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -691,6 +692,42 @@ TEST_F(OpenGLRendererTest, AStaircaseAcrossTheDepthBucketsShowsItsNearestAsEmbre
         const auto c = compare_framebuffers(reference, got, CompareThresholds{});
         EXPECT_LE(c.id_mismatch_share, 0.002) << c.id_mismatch_pixels << " pixels differ";
         EXPECT_LE(c.depth_error_p99, 1e-5);
+    }
+}
+
+TEST_F(OpenGLRendererTest, BothLaneLayoutsOfTheComputeShadingDrawTheSameFrame) {
+    // The compute shading gives a SIMD lane a tile on CPU rasterisers and a column of pixels on
+    // GPUs (GRANARY_OPENGL_LANES forces either): the same tests in the same order, so the same
+    // frame bit for bit. A dense random bed in perspective, in two chunks.
+    Scene scene;
+    ParticleBatch b;
+    b.name = "bed";
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    for (int k = 0; k < 6000; ++k) {
+        b.spheres.emplace_back(u(rng), u(rng), 0.5f * u(rng), 0.01f + 0.03f * u(rng));
+        b.ids.push_back(kBigId + static_cast<std::uint64_t>(k));
+        b.coloring.scalar.push_back(u(rng));
+    }
+    scene.particles.push_back(b);
+    Camera camera;
+    camera.eye = glm::vec3(1.6f, -1.2f, 1.4f);
+    camera.look_at = glm::vec3(0.5f, 0.5f, 0.2f);
+    camera.up = glm::vec3(0.0f, 0.0f, 1.0f);
+    camera.auto_fit = false;
+    std::array<Framebuffer, 2> frames;
+    for (const char* mode : {"exact", "flat"}) {
+        SCOPED_TRACE(mode);
+        for (std::size_t v = 0; v < 2; ++v) {
+            ::setenv("GRANARY_OPENGL_LANES", v == 0 ? "tiles" : "pixels", 1);
+            OpenGLRenderer r(4000);
+            r.set_scene(scene);
+            frames[v] = render(r, camera, settings(203, 151, mode));
+        }
+        ::unsetenv("GRANARY_OPENGL_LANES");
+        std::set<std::uint64_t> seen(frames[0].id.begin(), frames[0].id.end());
+        EXPECT_GT(seen.size(), 500u) << "a bed, not a few spheres";
+        EXPECT_EQ(differences(frames[0], frames[1]), "");
     }
 }
 

@@ -129,6 +129,11 @@ struct OpenGLRenderer::Impl {
     std::map<std::string, ColorMapTable> colormaps;
     std::map<std::string, int> colormap_entries;
     Bounds bounds;
+    // Whether anything is drawn translucent: it blends over the background, so the colour
+    // target is cleared; without it only depth is, and read_back puts the background wherever
+    // the eye depth stayed infinite.
+    bool has_translucency = false;
+    bool colour_cleared = false;
     double upload_seconds = 0.0;
     double sort_seconds = 0.0;
 
@@ -783,9 +788,12 @@ struct OpenGLRenderer::Impl {
         const GLfloat clear_z = 0.0f;  // reversed depth: 0 is infinitely far
         marked.fill(false);
         mark(kBegin);
-        glClearNamedFramebufferfv(fbo.get(), GL_COLOR, 0, clear_color);
+        colour_cleared = has_translucency;
+        if (colour_cleared) {
+            glClearNamedFramebufferfv(fbo.get(), GL_COLOR, 0, clear_color);
+            glClearNamedFramebufferuiv(fbo.get(), GL_COLOR, 2, clear_id);
+        }
         glClearNamedFramebufferfv(fbo.get(), GL_COLOR, 1, clear_depth);
-        glClearNamedFramebufferuiv(fbo.get(), GL_COLOR, 2, clear_id);
         glClearNamedFramebufferfv(fbo.get(), GL_DEPTH, 0, &clear_z);
         glEnable(GL_DEPTH_TEST);
         glDepthFunc(GL_GREATER);
@@ -814,6 +822,9 @@ struct OpenGLRenderer::Impl {
         glReadPixels(0, 0, w, h, GL_RG_INTEGER, GL_UNSIGNED_INT, ids.data());
         gl::check_gl("reading the framebuffer back");
         const std::size_t particle_objects = scene->particles.size();
+        constexpr float kInfinity = std::numeric_limits<float>::infinity();
+        const float background[4] = {scene->background.x, scene->background.y, scene->background.z,
+                                     0.0f};
         tbb::parallel_for(0, h, [&](int y) {
             const auto src_row = static_cast<std::size_t>(h - 1 - y) * static_cast<std::size_t>(w);
             const auto dst_row = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
@@ -821,7 +832,13 @@ struct OpenGLRenderer::Impl {
             for (int x = 0; x < w; ++x) {
                 const std::size_t s = src_row + static_cast<std::size_t>(x);
                 const std::size_t d = dst_row + static_cast<std::size_t>(x);
-                const std::uint32_t object = ids[2 * s];
+                // Every opaque surface writes its eye depth; uncleared targets hold nothing
+                // meaningful where none did.
+                const bool nothing = !colour_cleared && !(depth[s] < kInfinity);
+                if (nothing) {
+                    std::memcpy(&out.rgba[4 * d], background, sizeof background);
+                }
+                const std::uint32_t object = nothing ? kNoObject : ids[2 * s];
                 out.object[d] = object;
                 out.depth[d] =
                     object == kNoObject ? std::numeric_limits<float>::infinity() : depth[s];
@@ -949,6 +966,14 @@ void OpenGLRenderer::set_scene(const Scene& scene) {
     }
     glFinish();
     gl::check_gl("uploading the scene");
+    m.has_translucency = false;
+    for (const auto& g : m.batches) {
+        m.has_translucency = m.has_translucency || g.has_translucent;
+    }
+    for (const auto& g : m.meshes) {
+        m.has_translucency =
+            m.has_translucency || (g.triangles > 0 && g.opacity > 0.0f && g.opacity < 1.0f);
+    }
     m.upload_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }

@@ -36,5 +36,8 @@ void main() {
             atomicAdd(tile_count_large[uint(ty * nx + tx) * kBuckets + bucket], 1u);
         }
     }
+    // A large one keeps its tiles and bucket where a small one keeps its slots.
+    sphere_slots[i] = uvec4(uint(first.x) | (uint(first.y) << 16),
+                            uint(last.x) | (uint(last.y) << 16), bucket, 0u);
     sphere_bin[i] = kBinnedLarge;
 }

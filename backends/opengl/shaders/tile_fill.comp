@@ -1,6 +1,6 @@
 // Writes each small opaque sphere of the chunk into its bucket's list in the tiles it reaches:
-// a sphere of at most 2 × 2 tiles at the slots tile_count.comp noted, a larger one after them
-// with an atomic. The list capacity (u_capacity) was checked against the total the scan found.
+// a sphere of at most 2 × 2 tiles at the slots tile_count.comp noted, a larger one (its tiles and
+// bucket noted too) after them with an atomic. The list capacity (u_capacity) was checked against the total the scan found.
 layout(local_size_x = 256) in;
 
 uniform uint u_capacity;
@@ -33,15 +33,15 @@ void main() {
         }
         return;
     }
-    ivec2 lo;
-    ivec2 hi;
-    if (bin != kBinnedLarge || !sphere_pixels(i, lo, hi)) {
+    if (bin != kBinnedLarge) {
         return;
     }
-    const uvec4 p = particle_at(i);
-    const uint bucket = depth_bucket(lowest_depth(uintBitsToFloat(p.xyz), particle_radius(p.w)));
-    for (int ty = lo.y / kTile; ty <= hi.y / kTile; ++ty) {
-        for (int tx = lo.x / kTile; tx <= hi.x / kTile; ++tx) {
+    const uvec4 noted = texelFetch(u_sphere_slots, int(i));
+    const ivec2 first = ivec2(noted.x & 0xffffu, noted.x >> 16);
+    const ivec2 last = ivec2(noted.y & 0xffffu, noted.y >> 16);
+    const uint bucket = noted.z;
+    for (int ty = first.y; ty <= last.y; ++ty) {
+        for (int tx = first.x; tx <= last.x; ++tx) {
             const uint tile = uint(ty * nx + tx);
             const uint t = tile * kBuckets + bucket;
             file_at(tile_start(tile) + bucket_offset(tile, bucket) + tile_count[t] +

@@ -18,7 +18,8 @@ layout(std430, binding = 15) buffer TileCountLarge {
     uint tile_count_large[];  // counted, then zeroed (tile_sum.comp) and filled so far
 };
 // Per sphere of the chunk: how tile_count.comp binned it (see binned_small), and, for a small
-// one, its slots in the lists of its tiles (x then y: [dy * 2 + dx]).
+// one, its slots in the lists of its tiles (x then y: [dy * 2 + dx]); for a large one its first
+// and last tile (x | y << 16) and its bucket.
 layout(std430, binding = 16) buffer SphereBin {
     uint sphere_bin[];
 };

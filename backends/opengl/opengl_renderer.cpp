@@ -182,8 +182,8 @@ struct OpenGLRenderer::Impl {
     // within their tile, each tile's list offset (and the total), the lists.
     Buffer tile_counts, tile_counts_large, tile_offsets, tile_bases, tile_buckets, tile_list;
     // The same as buffer textures for the passes that read them (tiles.glsl).
-    gl::Texture tile_offset_texels, tile_base_texels, tile_bucket_texels, tile_list_texels,
-        sphere_bin_texels, sphere_slot_texels;
+    gl::Texture tile_count_texels, tile_count_large_texels, tile_offset_texels, tile_base_texels,
+        tile_bucket_texels, tile_list_texels, sphere_bin_texels, sphere_slot_texels;
     // Per sphere of a chunk: how it was binned, and a small one's slots (tiles.glsl).
     Buffer sphere_bins, sphere_slots;
     std::size_t sphere_bin_capacity = 0;
@@ -300,6 +300,10 @@ struct OpenGLRenderer::Impl {
                                             GL_DYNAMIC_STORAGE_BIT);
         tile_offsets = gl::make_buffer(tiles * kDepthBuckets * sizeof(std::uint32_t), nullptr);
         tile_bases = gl::make_buffer((tiles + 1) * sizeof(std::uint32_t), nullptr);
+        tile_count_texels =
+            gl::buffer_texture(tile_counts, GL_R32UI, tiles * kDepthBuckets, "the tiles' counts");
+        tile_count_large_texels = gl::buffer_texture(tile_counts_large, GL_R32UI,
+                                                     tiles * kDepthBuckets, "the tiles' counts");
         tile_offset_texels = gl::buffer_texture(tile_offsets, GL_R32UI, tiles * kDepthBuckets,
                                                 "the tiles' bucket offsets");
         tile_base_texels =
@@ -474,7 +478,12 @@ struct OpenGLRenderer::Impl {
                 glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT);
                 mark(kCounted);
                 glUseProgram(tile_sum_program.get());
+                const GLuint counts[2] = {tile_count_texels.get(), tile_count_large_texels.get()};
+                glBindTextures(12, 2, counts);
                 glDispatchCompute(static_cast<GLuint>((tiles + 255) / 256), 1, 1);
+                glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+                glClearNamedBufferData(tile_counts_large.get(), GL_R32UI, GL_RED_INTEGER,
+                                       GL_UNSIGNED_INT, &zero);
                 glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT);
                 glUseProgram(tile_scan_program.get());
                 glDispatchCompute(1, 1, 1);

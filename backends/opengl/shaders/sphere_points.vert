@@ -1,5 +1,5 @@
-// Opaque spheres small enough for a point sprite and centred on screen: one vertex each (llvmpipe runs vertex shaders
-// on one thread, so a vertex per particle, not six). Larger ones are culled here and drawn as
+// Opaque spheres small enough for a point sprite and centred on screen: one vertex each
+// (llvmpipe runs vertex shaders on one thread, so a vertex per particle, not six). Larger ones are culled here and drawn as
 // quads from the list classify.comp makes.
 layout(location = 0) in vec3 in_center;
 layout(location = 1) in uint in_word;

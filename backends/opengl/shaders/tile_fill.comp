@@ -1,6 +1,7 @@
 // Writes each small opaque sphere of the chunk into its bucket's list in the tiles it reaches:
 // a sphere of at most 2 × 2 tiles at the slots tile_count.comp noted, a larger one (its tiles and
-// bucket noted too) after them with an atomic. The list capacity (u_capacity) was checked against the total the scan found.
+// bucket noted too) after them with an atomic. The list capacity (u_capacity) was checked against
+// the total the scan found.
 layout(local_size_x = 256) in;
 
 uniform uint u_capacity;

@@ -96,8 +96,8 @@ void walk_column(uint tile, uint filled, uint base, uint last, uint first_k, ive
 #else
                 const float depth = flat_depth;
 #endif
-                if (t >= 0.0 && (depth < best_depth[j] || (depth == best_depth[j] &&
-                                                           best[j] != 0xffffffffu && i < best[j]))) {
+                const bool tie = depth == best_depth[j] && best[j] != 0xffffffffu && i < best[j];
+                if (t >= 0.0 && (depth < best_depth[j] || tie)) {
                     best_depth[j] = depth;
                     best[j] = i;
                 }

@@ -1,6 +1,7 @@
-// Per tile, one invocation: where each depth bucket's list starts within the tile's lists, which
-// buckets hold any sphere, and the tile's total for tile_scan.comp; the large spheres' counts are zeroed for tile_fill.comp
-// to count them again (the small ones' stay: the large ones are filed after them).
+// Per tile, one invocation: where each filled depth bucket's list starts within the tile's lists
+// (nothing reads an empty one's), which buckets hold any sphere, and the tile's total for
+// tile_scan.comp. The counts are read as buffer textures; the large spheres' counts are zeroed
+// after this pass for tile_fill.comp to count them again.
 layout(local_size_x = 256) in;
 
 void main() {
@@ -12,11 +13,13 @@ void main() {
     uint filled = 0u;
     for (uint b = 0u; b < kBuckets; ++b) {
         const uint t = tile * kBuckets + b;
-        tile_offset[t] = sum;
-        const uint n = tile_count[t] + tile_count_large[t];
+        const uint n =
+            texelFetch(u_tile_counts, int(t)).r + texelFetch(u_tile_counts_large, int(t)).r;
+        if (n > 0u) {
+            tile_offset[t] = sum;
+            filled |= 1u << b;
+        }
         sum += n;
-        filled |= n > 0u ? 1u << b : 0u;
-        tile_count_large[t] = 0u;
     }
     tile_base[tile] = sum;
     tile_buckets[tile] = filled;

@@ -45,12 +45,15 @@ layout(binding = 7) uniform usamplerBuffer u_tile_offset;
 layout(binding = 8) uniform usamplerBuffer u_sphere_bin;
 layout(binding = 9) uniform usamplerBuffer u_sphere_slots;
 layout(binding = 10) uniform usamplerBuffer u_tile_buckets;
+layout(binding = 12) uniform usamplerBuffer u_tile_counts;
+layout(binding = 13) uniform usamplerBuffer u_tile_counts_large;
 
 uniform uint u_count;
 uniform float u_largest_area;  // pixels: spheres with larger bounds are drawn as quads
 
 const int kTile = 8;
-const uint kBuckets = 32u;  // opengl_renderer.cpp's; at most 32 (5 bits of sphere_bin, 1 of tile_buckets each)
+// opengl_renderer.cpp's kDepthBuckets; at most 32 (5 bits of sphere_bin, a bit of tile_buckets)
+const uint kBuckets = 32u;
 
 // A bound below every eye depth sphere (c, r) gives a pixel, in either mode (exact depth is at
 // least c_z - r; flat mode draws the centre's depth).

@@ -158,6 +158,28 @@ Framebuffer render(OpenGLRenderer& r, const Camera& camera, const RenderSettings
     return fb;
 }
 
+// A camera at z = 2 looking down -z at the origin, y up.
+Camera looking_down(Projection projection, float ortho_height, float fov_y_degrees) {
+    Camera camera;
+    camera.projection = projection;
+    camera.eye = glm::vec3(0.0f, 0.0f, 2.0f);
+    camera.look_at = glm::vec3(0.0f);
+    camera.up = glm::vec3(0.0f, 1.0f, 0.0f);
+    camera.ortho_height = ortho_height;
+    camera.fov_y_degrees = fov_y_degrees;
+    camera.auto_fit = false;
+    return camera;
+}
+
+// The reference: `scene` through the embree backend at interactive quality.
+Framebuffer embree_render(const Scene& scene, const Camera& camera, int w, int h) {
+    auto embree = create_renderer("embree");
+    embree->set_scene(scene);
+    Framebuffer reference;
+    embree->render(camera, settings(w, h, ""), reference);
+    return reference;
+}
+
 glm::vec3 rgb_at(const Framebuffer& fb, std::size_t i) {
     return {fb.rgba[4 * i], fb.rgba[4 * i + 1], fb.rgba[4 * i + 2]};
 }
@@ -669,18 +691,8 @@ TEST_F(OpenGLRendererTest, AStaircaseAcrossTheDepthBucketsShowsItsNearestAsEmbre
     scene.particles.push_back(b);
     for (const Projection projection : {Projection::orthographic, Projection::perspective}) {
         SCOPED_TRACE(projection == Projection::orthographic ? "orthographic" : "perspective");
-        Camera camera;
-        camera.projection = projection;
-        camera.eye = glm::vec3(0.0f, 0.0f, 2.0f);
-        camera.look_at = glm::vec3(0.0f);
-        camera.up = glm::vec3(0.0f, 1.0f, 0.0f);
-        camera.ortho_height = 1.0f;
-        camera.fov_y_degrees = 30.0f;
-        camera.auto_fit = false;
-        auto embree = create_renderer("embree");
-        embree->set_scene(scene);
-        Framebuffer reference;
-        embree->render(camera, settings(240, 180, ""), reference);
+        const Camera camera = looking_down(projection, 1.0f, 30.0f);
+        const Framebuffer reference = embree_render(scene, camera, 240, 180);
         OpenGLRenderer gl;
         gl.set_scene(scene);
         const Framebuffer got = render(gl, camera, settings(240, 180, "exact"));
@@ -1029,18 +1041,8 @@ TEST_F(OpenGLRendererTest, AnEyeInsideASphereSeesItsFarSideAsEmbreeDoes) {
         b.ids = {kBigId, kBigId + 1};
         b.coloring.colors = {glm::vec3(0.9f, 0.2f, 0.1f), glm::vec3(0.1f, 0.3f, 0.9f)};
         scene.particles.push_back(b);
-        Camera camera;
-        camera.projection = projection;
-        camera.eye = glm::vec3(0.0f, 0.0f, 2.0f);
-        camera.look_at = glm::vec3(0.0f);
-        camera.up = glm::vec3(0.0f, 1.0f, 0.0f);
-        camera.ortho_height = 0.49f;
-        camera.fov_y_degrees = 60.0f;
-        camera.auto_fit = false;
-        auto embree = create_renderer("embree");
-        embree->set_scene(scene);
-        Framebuffer reference;
-        embree->render(camera, settings(195, 147, ""), reference);
+        const Camera camera = looking_down(projection, 0.49f, 60.0f);
+        const Framebuffer reference = embree_render(scene, camera, 195, 147);
         std::size_t near_sphere = 0;
         for (std::size_t i = 0; i < reference.pixel_count(); ++i) {
             near_sphere += reference.id[i] == kBigId ? 1 : 0;

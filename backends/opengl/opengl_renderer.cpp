@@ -455,7 +455,6 @@ struct OpenGLRenderer::Impl {
                                            &zero);
                 }
                 if (sphere_bin_capacity < chunk.count) {
-                    sphere_bin_capacity = chunk.count;
                     sphere_bins = gl::make_buffer(chunk.count * sizeof(std::uint32_t), nullptr);
                     sphere_slots =
                         gl::make_buffer(chunk.count * 4 * sizeof(std::uint32_t), nullptr);
@@ -465,6 +464,7 @@ struct OpenGLRenderer::Impl {
                                                             "the spheres' slots");
                     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 16, sphere_bins.get());
                     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 17, sphere_slots.get());
+                    sphere_bin_capacity = chunk.count;
                 }
                 for (const GLuint p : {tile_count_program.get(), tile_sum_program.get(),
                                        tile_scan_program.get(), tile_fill_program.get(), shade}) {
@@ -495,10 +495,20 @@ struct OpenGLRenderer::Impl {
                                         static_cast<GLintptr>(tiles * sizeof(std::uint32_t)),
                                         sizeof total, &total);
                 if (total > tile_capacity || tile_list.get() == 0) {
-                    tile_capacity = std::max<std::size_t>(total + total / 2, 1024);
-                    tile_list = gl::make_buffer(tile_capacity * sizeof(std::uint32_t), nullptr);
-                    tile_list_texels = gl::buffer_texture(tile_list, GL_R32UI, tile_capacity,
-                                                          "the tiles' sphere lists");
+                    // Half again for the frames to come, within what a buffer texture can
+                    // address (a total beyond it is refused by buffer_texture, by name).
+                    GLint largest = 0;
+                    glGetIntegerv(GL_MAX_TEXTURE_BUFFER_SIZE, &largest);
+                    const std::size_t capacity = std::max<std::size_t>(
+                        std::min<std::size_t>(total + total / 2, static_cast<std::size_t>(largest)),
+                        std::max<std::size_t>(total, 1024));
+                    Buffer list = gl::make_buffer(capacity * sizeof(std::uint32_t), nullptr);
+                    // Throws before anything changes, so a later frame never uses a stale list.
+                    gl::Texture texels =
+                        gl::buffer_texture(list, GL_R32UI, capacity, "the tiles' sphere lists");
+                    tile_list = std::move(list);
+                    tile_list_texels = std::move(texels);
+                    tile_capacity = capacity;
                 }
                 glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 13, tile_list.get());
                 const GLuint texels[6] = {tile_list_texels.get(),   tile_base_texels.get(),

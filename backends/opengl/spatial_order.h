@@ -11,8 +11,9 @@
 
 namespace granary::render::gl {
 
-/// The particles' indices in Morton order of their centres (21 bits an axis over the bounding
-/// box; equal codes keep their input order). At most 2^32 particles.
+/// The particles' indices in Morton order of their centres (10 bits an axis over the bounding
+/// box, sorted by a parallel radix sort; equal codes keep their input order). At most 2^32
+/// particles.
 std::vector<std::uint32_t> morton_order(const std::vector<glm::vec4>& spheres);
 
 }  // namespace granary::render::gl

@@ -133,7 +133,6 @@ struct OpenGLRenderer::Impl {
     // target is cleared; without it only depth is, and read_back puts the background wherever
     // the eye depth stayed infinite.
     bool has_translucency = false;
-    bool colour_cleared = false;
     double upload_seconds = 0.0;
     double sort_seconds = 0.0;
 
@@ -807,8 +806,7 @@ struct OpenGLRenderer::Impl {
         const GLfloat clear_z = 0.0f;  // reversed depth: 0 is infinitely far
         marked.fill(false);
         mark(kBegin);
-        colour_cleared = has_translucency;
-        if (colour_cleared) {
+        if (has_translucency) {
             glClearNamedFramebufferfv(fbo.get(), GL_COLOR, 0, clear_color);
             glClearNamedFramebufferuiv(fbo.get(), GL_COLOR, 2, clear_id);
         }
@@ -853,7 +851,7 @@ struct OpenGLRenderer::Impl {
                 const std::size_t d = dst_row + static_cast<std::size_t>(x);
                 // Every opaque surface writes its eye depth; uncleared targets hold nothing
                 // meaningful where none did.
-                const bool nothing = !colour_cleared && !(depth[s] < kInfinity);
+                const bool nothing = !has_translucency && !(depth[s] < kInfinity);
                 if (nothing) {
                     std::memcpy(&out.rgba[4 * d], background, sizeof background);
                 }
@@ -990,8 +988,10 @@ void OpenGLRenderer::set_scene(const Scene& scene) {
         m.has_translucency = m.has_translucency || g.has_translucent;
     }
     for (const auto& g : m.meshes) {
+        // draw_translucent's rule for a mesh.
         m.has_translucency =
-            m.has_translucency || (g.triangles > 0 && g.opacity > 0.0f && g.opacity < 1.0f);
+            m.has_translucency ||
+            (g.triangles > 0 && !shading::is_opaque(g.opacity) && g.opacity > 0.0f);
     }
     m.upload_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

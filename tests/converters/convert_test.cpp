@@ -152,8 +152,9 @@ void expect_round_trip(const Variant& v) {
             EXPECT_EQ(parts[k].name, g.name);
             ASSERT_EQ(parts[k].xyz.size(), 3 * g.node_count());
             for (std::size_t i = 0; i < g.node_count(); ++i) {
-                ASSERT_EQ(parts[k].xyz[3 * i], g.x[i]);
-                ASSERT_EQ(parts[k].xyz[3 * i + 2], g.z[i]);
+                ASSERT_EQ(parts[k].xyz[3 * i], g.x[i]) << "part " << k << " node " << i;
+                ASSERT_EQ(parts[k].xyz[3 * i + 1], g.y[i]) << "part " << k << " node " << i;
+                ASSERT_EQ(parts[k].xyz[3 * i + 2], g.z[i]) << "part " << k << " node " << i;
             }
             ASSERT_EQ(parts[k].elements.size(), g.blocks.size());
             for (std::size_t b = 0; b < g.blocks.size(); ++b) {

@@ -63,8 +63,9 @@ TEST(StoreScene, ParticlesAndSurfacesAreTheStepsOwn) {
     float hi = -INFINITY;
     for (std::size_t i = 0; i < p.count(); ++i) {
         EXPECT_EQ(batch.ids[i], p.ids[i]);
-        EXPECT_EQ(batch.spheres[i].x, p.position[3 * i]);
-        EXPECT_EQ(batch.spheres[i].z, p.position[3 * i + 2]);
+        EXPECT_EQ(batch.spheres[i].x, p.position[3 * i]) << "particle " << i;
+        EXPECT_EQ(batch.spheres[i].y, p.position[3 * i + 1]) << "particle " << i;
+        EXPECT_EQ(batch.spheres[i].z, p.position[3 * i + 2]) << "particle " << i;
         EXPECT_EQ(batch.spheres[i].w, p.attributes[radius][i]);
         const auto* v = &p.attributes[velocity][3 * i];
         const float speed = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);

@@ -257,7 +257,10 @@ TEST(ParticleTracker, AWrongTimeStepEndsEveryMovingParticleQuickly) {
 struct Recovery {
     std::size_t true_links = 0;  ///< particles present in two consecutive steps
     std::size_t recovered = 0;   ///< of those, given the same tracker ID in both
-    std::size_t true_born = 0;   ///< after the first step
+    /// Particles given a tracker ID that a different true particle held in the step before: a
+    /// newcomer continuing a particle that left, or two particles' lines swapped.
+    std::size_t false_links = 0;
+    std::size_t true_born = 0;  ///< after the first step
     std::size_t true_ended = 0;
     std::size_t particles = 0;  ///< in the first step
     double track_seconds = 0.0;
@@ -277,6 +280,18 @@ const std::vector<float>& variable(const ensight::StepData& data, const std::str
     ADD_FAILURE() << "no variable " << name;
     static const std::vector<float> none;
     return none;
+}
+
+/// Particles of this step (true ID → tracker ID) whose tracker ID belonged to another true
+/// particle in the previous step (`owner`: tracker ID → true ID).
+std::size_t count_false_links(const std::map<std::int32_t, std::uint64_t>& now,
+                              const std::map<std::uint64_t, std::int32_t>& owner) {
+    std::size_t false_links = 0;
+    for (const auto& [truth, id] : now) {
+        const auto was = owner.find(id);
+        false_links += was != owner.end() && was->second != truth ? 1 : 0;
+    }
+    return false_links;
 }
 
 /// Writes `name` with shuffled file order and true IDs, then tracks it from xyz, velocity and
@@ -301,6 +316,7 @@ Recovery track_generated(const std::string& name, std::int64_t particles, int st
     Recovery result;
     ParticleTracker tracker;
     std::map<std::int32_t, std::uint64_t> before;  // true ID → tracker ID, previous step
+    std::map<std::uint64_t, std::int32_t> owner;   // tracker ID → true ID, previous step
     std::set<std::uint64_t> retired;               // tracker IDs that have ended
     std::uint64_t highest = 0;
     for (std::size_t step = 0; step < run.step_count(); ++step) {
@@ -337,6 +353,7 @@ Recovery track_generated(const std::string& name, std::int64_t particles, int st
             result.true_links += links;
             result.true_ended += before.size() - links;
             result.stats += tracker.last_stats();
+            result.false_links += count_false_links(now, owner);
         }
         // New IDs are above every ID given before; IDs that ended are never seen again.
         for (const auto id : used) {
@@ -348,6 +365,10 @@ Recovery track_generated(const std::string& name, std::int64_t particles, int st
             if (!used.contains(id)) {
                 retired.insert(id);
             }
+        }
+        owner.clear();
+        for (const auto& [truth, id] : now) {
+            owner[id] = truth;
         }
         before = std::move(now);
     }
@@ -361,6 +382,7 @@ void record(const std::string& name, const Recovery& r, int steps) {
     ::testing::Test::RecordProperty(name + "_steps", std::to_string(steps));
     ::testing::Test::RecordProperty(name + "_true_links", std::to_string(r.true_links));
     ::testing::Test::RecordProperty(name + "_recovery_percent", std::to_string(100.0 * r.rate()));
+    ::testing::Test::RecordProperty(name + "_false_links", std::to_string(r.false_links));
     ::testing::Test::RecordProperty(name + "_ambiguous", std::to_string(r.stats.ambiguous));
     ::testing::Test::RecordProperty(name + "_velocity_jumps",
                                     std::to_string(r.stats.velocity_jumps));
@@ -373,6 +395,7 @@ TEST(ParticleTrackerOnGeneratedRuns, RibbonBlender) {
     record("ribbon_blender", r, steps);
     EXPECT_EQ(r.true_links, 4000u * (steps - 1));
     EXPECT_GE(r.rate(), 0.999);
+    EXPECT_LE(r.false_links, 2u) << "measured: 0 of 36000 links";
 }
 
 TEST(ParticleTrackerOnGeneratedRuns, ConveyorWithBirthsAndDeaths) {
@@ -384,10 +407,14 @@ TEST(ParticleTrackerOnGeneratedRuns, ConveyorWithBirthsAndDeaths) {
     ::testing::Test::RecordProperty("conveyor_born", std::to_string(r.stats.born));
     ::testing::Test::RecordProperty("conveyor_true_ended", std::to_string(r.true_ended));
     ::testing::Test::RecordProperty("conveyor_ended", std::to_string(r.stats.ended));
-    // The run has births and deaths, and the tracker counts them, give or take a missed link.
+    // The run has births and deaths. A newcomer given a leaver's ID is a false link (and hides
+    // one birth and one death); counted directly against the true IDs, not through the counts.
     EXPECT_GT(r.true_born, 100u);
     EXPECT_GT(r.true_ended, 100u);
-    const double slack = 0.001 * static_cast<double>(r.true_links);
+    EXPECT_LE(r.false_links, 2u) << "measured: 0 of 474736 links";
+    // Each missed or false link moves both counts by one: measured, born = 579 and ended = 608
+    // exactly as in the truth.
+    const double slack = 2.0;
     EXPECT_NEAR(static_cast<double>(r.stats.born), static_cast<double>(r.true_born), slack);
     EXPECT_NEAR(static_cast<double>(r.stats.ended), static_cast<double>(r.true_ended), slack);
 }
@@ -397,6 +424,8 @@ TEST(ParticleTrackerOnGeneratedRuns, SpoutedBed) {
     const auto r = track_generated("spouted-bed", 0, steps);
     record("spouted_bed", r, steps);
     EXPECT_GE(r.rate(), 0.999);
+    // The jet packs particles densely: measured, 4 of 195000 links swap two particles' IDs.
+    EXPECT_LE(r.false_links, 8u);
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 
 #include "core/error.h"
 #include "formats/ensight/case_file_writer.h"
+#include "tests/support/skip_policy.h"
 
 namespace fs = std::filesystem;
 
@@ -34,11 +35,12 @@ constexpr bool kSanitized = false;
 constexpr bool kSanitized = false;
 #endif
 
-#define REQUIRE_SAMPLES()                                                               \
-    do {                                                                                \
-        if (!fs::is_directory(kSamples)) {                                              \
-            GTEST_SKIP() << "EnSight samples are absent (" << kSamples.string() << ")"; \
-        }                                                                               \
+#define REQUIRE_SAMPLES()                                                                     \
+    do {                                                                                      \
+        if (!fs::is_directory(kSamples)) {                                                    \
+            GRANARY_SKIP_UNLESS_REQUIRED("EnSight samples are absent (" + kSamples.string() + \
+                                         ")");                                                \
+        }                                                                                     \
     } while (false)
 
 const fs::path kTextPath = "/nonexistent-dir/edge.case";

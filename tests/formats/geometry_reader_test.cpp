@@ -22,6 +22,7 @@
 #include "formats/ensight/geometry_reader.h"
 #include "formats/ensight/geometry_writer.h"
 #include "tests/support/scratch.h"
+#include "tests/support/skip_policy.h"
 
 namespace fs = std::filesystem;
 
@@ -665,7 +666,7 @@ class Samples : public ::testing::Test {
     void SetUp() override {
         root_ = GRANARY_SAMPLES_DIR;
         if (!fs::is_directory(root_)) {
-            GTEST_SKIP() << "samples folder " << root_ << " not found";
+            GRANARY_SKIP_UNLESS_REQUIRED("samples folder " + root_.string() + " not found");
         }
     }
     fs::path at(const std::string& rel) const { return root_ / rel; }

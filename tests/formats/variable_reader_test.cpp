@@ -27,6 +27,7 @@
 #include "formats/ensight/geometry_writer.h"
 #include "formats/ensight/variable_reader.h"
 #include "formats/ensight/variable_writer.h"
+#include "tests/support/skip_policy.h"
 
 namespace fs = std::filesystem;
 
@@ -1095,11 +1096,12 @@ fs::path samples_dir() {
     return fs::path(GRANARY_SAMPLES_DIR);
 }
 
-#define REQUIRE_SAMPLES()                                                           \
-    do {                                                                            \
-        if (!fs::is_directory(samples_dir())) {                                     \
-            GTEST_SKIP() << "the samples folder " << samples_dir() << " is absent"; \
-        }                                                                           \
+#define REQUIRE_SAMPLES()                                                                 \
+    do {                                                                                  \
+        if (!fs::is_directory(samples_dir())) {                                           \
+            GRANARY_SKIP_UNLESS_REQUIRED("the samples folder " + samples_dir().string() + \
+                                         " is absent");                                   \
+        }                                                                                 \
     } while (false)
 
 /// Where each step of a file starts: offset 0 for a file without BEGIN TIME STEP, else the

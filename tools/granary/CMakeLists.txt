@@ -9,6 +9,7 @@ add_executable(granary
     verify_command.cpp
     pathlines_command.cpp
     export_command.cpp
+    cli_values.cpp
     compare_command.cpp
     compare_report.cpp
     render_command.cpp

@@ -2,13 +2,13 @@
 // ParaView or CSV for scripts.
 #include <fmt/format.h>
 
-#include <charconv>
 #include <memory>
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
 #include "filters/pathlines/csv_sink.h"
 #include "filters/pathlines/vtp_sink.h"
+#include "tools/granary/cli_values.h"
 #include "tools/granary/command_table.h"
 
 namespace granary::cli {
@@ -26,30 +26,6 @@ struct PathlinesRequest {
     bool json = false;
     bool quiet = false;
 };
-
-std::vector<std::string> split(const std::string& text, char sep) {
-    std::vector<std::string> out;
-    std::size_t start = 0;
-    while (start <= text.size()) {
-        const auto end = std::min(text.find(sep, start), text.size());
-        if (end > start) {
-            out.push_back(text.substr(start, end - start));
-        }
-        start = end + 1;
-    }
-    return out;
-}
-
-template <typename T>
-T parse_number(const std::string& word, const std::string& what) {
-    T v{};
-    const auto* end = word.data() + word.size();
-    const auto [p, ec] = std::from_chars(word.data(), end, v);
-    if (ec != std::errc() || p != end) {
-        throw ValueError(fmt::format("{}: '{}' is not a number", what, word));
-    }
-    return v;
-}
 
 // "box:x0,y0,z0,x1,y1,z1@STEP"
 void parse_select(const std::string& text, filters::PathlineRequest& r) {
@@ -72,21 +48,7 @@ void parse_select(const std::string& text, filters::PathlineRequest& r) {
         }
     }
     r.select_box = box;
-    r.select_step = parse_number<std::size_t>(text.substr(at + 1), "--select step");
-}
-
-// "a:b", "a:" or ":b"
-void parse_steps(const std::string& text, filters::PathlineRequest& r) {
-    const auto colon = text.find(':');
-    if (colon == std::string::npos) {
-        throw ValueError(fmt::format("--steps '{}': expected FIRST:LAST", text));
-    }
-    if (colon > 0) {
-        r.first_step = parse_number<std::size_t>(text.substr(0, colon), "--steps");
-    }
-    if (colon + 1 < text.size()) {
-        r.last_step = parse_number<std::size_t>(text.substr(colon + 1), "--steps");
-    }
+    r.select_step = parse_number<std::uint64_t>(text.substr(at + 1), "--select step");
 }
 
 }  // namespace
@@ -121,7 +83,9 @@ Action setup_pathlines(CLI::App& app) {
             throw ValueError("choose particles with --ids, --all or --select");
         }
         if (!r->steps.empty()) {
-            parse_steps(r->steps, q);
+            const auto span = parse_step_span(r->steps);
+            q.first_step = span.first.value_or(0);
+            q.last_step = span.last;
         }
         q.every = r->every;
         q.attributes = split(r->attributes, ',');

@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <charconv>
 #include <chrono>
 #include <filesystem>
 #include <memory>
@@ -19,56 +18,12 @@
 #include "formats/image/exr_image.h"
 #include "formats/image/png_image.h"
 #include "formats/vtk_xml/vtp_polyline_reader.h"
+#include "tools/granary/cli_values.h"
 #include "tools/granary/command_table.h"
 #include "tools/granary/render_command.h"
 
 namespace granary::cli {
 namespace {
-
-float parse_float(const std::string& word, const std::string& what) {
-    float v = 0.0f;
-    const auto* end = word.data() + word.size();
-    const auto [p, ec] = std::from_chars(word.data(), end, v);
-    if (ec != std::errc() || p != end) {
-        throw ValueError(fmt::format("{}: '{}' is not a number", what, word));
-    }
-    return v;
-}
-
-// "a:b" as two numbers.
-std::pair<float, float> parse_pair(const std::string& text, const std::string& what) {
-    const auto colon = text.find(':');
-    if (colon == std::string::npos) {
-        throw ValueError(fmt::format("{} '{}': expected LOW:HIGH", what, text));
-    }
-    return {parse_float(text.substr(0, colon), what), parse_float(text.substr(colon + 1), what)};
-}
-
-// "a:b" as steps, either end optional.
-std::pair<std::size_t, std::size_t> parse_steps(const std::string& text, std::size_t count) {
-    const auto colon = text.find(':');
-    if (colon == std::string::npos) {
-        throw ValueError(fmt::format("--steps '{}': expected FIRST:LAST", text));
-    }
-    auto number = [&](const std::string& w, std::size_t fallback) {
-        if (w.empty()) {
-            return fallback;
-        }
-        std::size_t v = 0;
-        const auto [p, ec] = std::from_chars(w.data(), w.data() + w.size(), v);
-        if (ec != std::errc() || p != w.data() + w.size()) {
-            throw ValueError(fmt::format("--steps: '{}' is not a step number", w));
-        }
-        return v;
-    };
-    const auto first = number(text.substr(0, colon), 0);
-    const auto last = number(text.substr(colon + 1), count == 0 ? 0 : count - 1);
-    if (first > last || last >= count) {
-        throw ValueError(
-            fmt::format("--steps {}:{} do not fit the store's {} steps", first, last, count));
-    }
-    return {first, last};
-}
 
 // frame.png → frame_0012.png for step 12 of a sequence.
 std::string frame_path(const std::filesystem::path& out, std::size_t step) {
@@ -109,7 +64,7 @@ int run_render(const RenderRequest& r) {
     std::size_t last = r.step;
     const bool sequence = !r.steps.empty();
     if (sequence) {
-        std::tie(first, last) = parse_steps(r.steps, store.step_count());
+        std::tie(first, last) = parse_step_span(r.steps).within(store.step_count());
     } else if (r.step >= store.step_count()) {
         throw ValueError(fmt::format("--step {} is out of range: the store has {} steps", r.step,
                                      store.step_count()));
@@ -137,16 +92,16 @@ int run_render(const RenderRequest& r) {
     }
     q.colormap = r.colormap;
     q.opacity_by = r.opacity_by;
-    std::tie(q.opacity_lo, q.opacity_hi) = parse_pair(r.opacity, "--opacity");
+    std::tie(q.opacity_lo, q.opacity_hi) = parse_float_pair(r.opacity, "--opacity");
     if (!r.opacity_range.empty()) {
-        q.opacity_range = parse_pair(r.opacity_range, "--opacity-range");
+        q.opacity_range = parse_float_pair(r.opacity_range, "--opacity-range");
     }
     q.surfaces = r.surfaces == "on";
     q.surface_opacity = r.surface_opacity;
     q.radius = r.radius;
     // One colour range for every frame, so that a sequence can be compared frame to frame.
     if (!r.range.empty()) {
-        q.color_range = parse_pair(r.range, "--range");
+        q.color_range = parse_float_pair(r.range, "--range");
     } else if (!q.color_by.empty()) {
         float lo = std::numeric_limits<float>::infinity();
         float hi = -lo;

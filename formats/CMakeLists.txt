@@ -5,10 +5,16 @@ add_library(granary_formats
     ensight/variable_writer.cpp
     ensight/case_file_writer.cpp
     ensight/file_bytes.cpp
+    ensight/number_field.cpp
     ensight/binary_input.cpp
     ensight/ascii_input.cpp
+    ensight/step_cursor.cpp
     ensight/case_file.cpp
-    ensight/geometry_reader.cpp
+    ensight/geometry_keywords.cpp
+    ensight/geometry_nodes.cpp
+    ensight/geometry_ascii_tokens.cpp
+    ensight/geometry_binary_tokens.cpp
+    ensight/geometry_grammar.cpp
     ensight/variable_reader.cpp
     ensight/ensight_run.cpp
 )

@@ -1,9 +1,9 @@
 #include "formats/ensight/ascii_input.h"
 
-#include <fast_float/fast_float.h>
 #include <fmt/format.h>
 
-#include <charconv>
+#include <algorithm>
+#include <array>
 #include <cstring>
 #include <vector>
 
@@ -66,32 +66,102 @@ bool split_blanks(std::string_view text, std::span<T> out, Parse parse) {
     return n == out.size();
 }
 
-}  // namespace
-
-std::optional<float> parse_float(std::string_view field) {
-    field = strip(field);
-    if (field.empty()) {
-        return std::nullopt;
+// Splits `text` on blanks into exactly `out.size()` tokens; false for any other number.
+template <std::size_t N>
+bool blank_tokens(std::string_view text, std::array<std::string_view, N>& out, std::size_t want) {
+    std::size_t n = 0;
+    std::size_t i = 0;
+    while (i < text.size()) {
+        while (i < text.size() && (text[i] == ' ' || text[i] == '\t')) {
+            ++i;
+        }
+        if (i == text.size()) {
+            break;
+        }
+        const std::size_t start = i;
+        while (i < text.size() && text[i] != ' ' && text[i] != '\t') {
+            ++i;
+        }
+        if (n == want) {
+            return false;
+        }
+        out[n++] = text.substr(start, i - start);
     }
-    float v = 0.0f;
-    const auto r = fast_float::from_chars(field.data(), field.data() + field.size(), v);
-    if (r.ec != std::errc() || r.ptr != field.data() + field.size()) {
-        return std::nullopt;
-    }
-    return v;
+    return n == want;
 }
 
-std::optional<std::int64_t> parse_int(std::string_view field) {
-    field = strip(field);
-    if (!field.empty() && field.front() == '+') {
-        field.remove_prefix(1);
+bool fixed_xyz(std::string_view rest, std::span<float, 3> xyz) {
+    for (std::size_t k = 0; k < 3; ++k) {
+        const auto v = parse_float(k * 12 < rest.size() ? rest.substr(k * 12, 12) : "");
+        if (!v) {
+            return false;
+        }
+        xyz[k] = *v;
     }
-    std::int64_t v = 0;
-    const auto r = std::from_chars(field.data(), field.data() + field.size(), v);
-    if (field.empty() || r.ec != std::errc() || r.ptr != field.data() + field.size()) {
-        return std::nullopt;
+    return true;
+}
+
+bool free_xyz(std::string_view rest, std::span<float, 3> xyz) {
+    std::array<std::string_view, 3> t;
+    if (!blank_tokens(rest, t, 3)) {
+        return false;
     }
-    return v;
+    for (std::size_t k = 0; k < 3; ++k) {
+        const auto v = parse_float(t[k]);
+        if (!v) {
+            return false;
+        }
+        xyz[k] = *v;
+    }
+    return true;
+}
+
+// The id in the first `width` columns, the coordinates after it in columns or between blanks.
+bool id_then_xyz(std::string_view body, std::size_t width, std::int32_t& id,
+                 std::span<float, 3> xyz) {
+    if (width == 0 || width >= body.size()) {
+        return false;
+    }
+    const auto v = parse_int32(body.substr(0, width));
+    if (!v) {
+        return false;
+    }
+    const auto rest = body.substr(width);
+    if (!(rest.size() == 36 && fixed_xyz(rest, xyz)) && !free_xyz(rest, xyz)) {
+        return false;
+    }
+    id = *v;
+    return true;
+}
+
+}  // namespace
+
+bool split_node_line(std::string_view body, bool has_id, std::int32_t& id,
+                     std::span<float, 3> xyz) {
+    if (!has_id) {
+        // Columns when the line is three fields (the last one possibly cut short), else blanks.
+        return (body.size() > 24 && body.size() <= 36 && fixed_xyz(body, xyz)) ||
+               free_xyz(body, xyz);
+    }
+    std::array<std::string_view, 4> t;
+    if (blank_tokens(body, t, 4)) {
+        const auto v = parse_int32(t[0]);
+        std::array<float, 3> f{};
+        bool ok = v.has_value();
+        for (std::size_t k = 0; k < 3 && ok; ++k) {
+            const auto x = parse_float(t[k + 1]);
+            ok = x.has_value();
+            f[k] = x.value_or(0.0f);
+        }
+        if (ok) {
+            id = *v;
+            std::copy(f.begin(), f.end(), xyz.begin());
+            return true;
+        }
+    }
+    // An id wider than its 8 columns pushes the coordinates right: count them from the right.
+    return id_then_xyz(body, 8, id, xyz) ||
+           (body.size() > 36 && id_then_xyz(body, body.size() - 36, id, xyz));
 }
 
 AsciiInput::AsciiInput(std::shared_ptr<const FileBytes> file, std::size_t offset,
@@ -162,13 +232,7 @@ void AsciiInput::split_floats(std::string_view text, std::span<float> out, int w
 
 void AsciiInput::split_ints(std::string_view text, std::span<std::int32_t> out, int width,
                             std::string_view what) const {
-    auto parse32 = [](std::string_view f) -> std::optional<std::int64_t> {
-        const auto v = parse_int(f);
-        if (!v || *v < INT32_MIN || *v > INT32_MAX) {
-            return std::nullopt;
-        }
-        return v;
-    };
+    auto parse32 = [](std::string_view f) { return parse_int32(f); };
     if (!split_fixed(text, out, width, parse32) && !split_blanks(text, out, parse32)) {
         fail(fmt::format("expected {} integer{} of {}, found '{}'", out.size(),
                          out.size() == 1 ? "" : "s", what, text.substr(0, 120)));

@@ -11,13 +11,15 @@
 #include <string_view>
 
 #include "formats/ensight/file_bytes.h"
+#include "formats/ensight/number_field.h"
 
 namespace granary::ensight {
 
-/// Parses a float from a field that may carry blanks around it; nullopt if it is not a number.
-std::optional<float> parse_float(std::string_view field);
-/// Parses an integer from a field that may carry blanks around it.
-std::optional<std::int64_t> parse_int(std::string_view field);
+/// Splits a node or particle line, `[id] x y z` (id %8d, coordinates %12.5e), right-trimmed,
+/// into `id` (when `has_id`) and `xyz`. Tries the columns, then blanks, then an id in its
+/// columns (or wider, counted from the right) before coordinates in columns or between blanks:
+/// "       2-1.10836-02 1.50000-03 6.93537-03" and "       21-0.82041E-10..." both read.
+bool split_node_line(std::string_view body, bool has_id, std::int32_t& id, std::span<float, 3> xyz);
 
 /// A cursor over the lines of an ASCII EnSight file.
 class AsciiInput {

@@ -1,0 +1,30 @@
+#pragma once
+// The one reading of a number field used by every EnSight parser (geometry, variables, case
+// file), so that a spelling one of them accepts, all of them accept (ensight-format.md §3.1, §8).
+//
+// Accepted: blanks (space, tab, CR) around the number, one leading '+' or '-', and for reals
+// every exponent spelling Fortran writers emit: 1.5e-03, 1.5E-03, 1.5D-03, 1.5d-03, and the
+// exponent without its letter that Ew.d writes for three-digit exponents (1.5-03, 1.5+103).
+// Refused: an empty field, a dangling exponent (1.5e, 1.5-), doubled signs (--1, +-1) and
+// anything else that is not entirely one number.
+
+#include <cstdint>
+#include <optional>
+#include <string_view>
+
+namespace granary::ensight {
+
+/// Parses the real in [b, e) into `v`; false (v unspecified) when the field is not one number.
+bool parse_float_field(const char* b, const char* e, float& v);
+bool parse_double_field(const char* b, const char* e, double& v);
+/// Parses the integer in [b, e); false when it is not one integer or does not fit int64.
+bool parse_int_field(const char* b, const char* e, std::int64_t& v);
+/// The same, also false when the value does not fit int32.
+bool parse_int32_field(const char* b, const char* e, std::int32_t& v);
+
+std::optional<float> parse_float(std::string_view field);
+std::optional<double> parse_double(std::string_view field);
+std::optional<std::int64_t> parse_int(std::string_view field);
+std::optional<std::int32_t> parse_int32(std::string_view field);
+
+}  // namespace granary::ensight

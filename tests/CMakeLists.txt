@@ -92,6 +92,7 @@ include(converters/tracking_tests.cmake OPTIONAL)
 include(formats/vtk_xml_tests.cmake OPTIONAL)
 include(store/store_tests.cmake)
 include(store/crash_tests.cmake OPTIONAL)
+include(tools/cli_tests.cmake)
 
 # Issue 5: images, colour maps, comparison (tests/image) and the backends (tests/backends).
 include(image/image_tests.cmake)

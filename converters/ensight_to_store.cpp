@@ -308,7 +308,7 @@ ConvertSummary convert_ensight(const std::filesystem::path& case_file,
     std::optional<store::StoreWriter> writer;
     std::size_t first_step = 0;
     if (options.append) {
-        writer.emplace(store::StoreWriter::append(store_path));
+        writer.emplace(store::StoreWriter::append(store_path, options.when_locked));
         const auto& m = writer->manifest();
         if (m.ids.source != id_source_name(options.ids)) {
             throw ValueError(fmt::format("the store's IDs come from '{}', not '{}'", m.ids.source,
@@ -348,7 +348,7 @@ ConvertSummary convert_ensight(const std::filesystem::path& case_file,
         header.ids.variable = options.id_variable;
         header.attributes = layout.attributes;
         header.part_variables = layout.part_variables;
-        writer.emplace(store_path, header, options.store, options.replace);
+        writer.emplace(store_path, header, options.store, options.replace, options.when_locked);
     }
 
     const std::size_t per_chunk = writer->manifest().steps_per_chunk;

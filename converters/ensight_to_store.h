@@ -29,6 +29,8 @@ struct ConvertOptions {
     bool replace = false;
     /// Add the steps of the run that the store does not have yet.
     bool append = false;
+    /// When another process writes the store (an append, or the store --force replaces).
+    store::WhenLocked when_locked = store::WhenLocked::fail;
     bool progress = true;
     /// Chunks held in memory at once (reading, encoding, waiting to be listed).
     std::size_t chunks_in_flight = 3;

@@ -2,8 +2,11 @@ add_library(granary_core
     error.cpp
     log.cpp
     progress.cpp
-    atomic_directory.cpp
+    durable_io.cpp
     staged_file.cpp
+    staged_directory.cpp
+    stale_staging.cpp
+    file_lock.cpp
     edit_distance.cpp
 )
 add_library(granary::core ALIAS granary_core)

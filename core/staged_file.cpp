@@ -1,15 +1,15 @@
 #include "core/staged_file.h"
 
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
 #include <cstring>
-#include <memory>
 #include <system_error>
-#include <vector>
 
+#include "core/durable_io.h"
 #include "core/error.h"
 
 namespace fs = std::filesystem;
@@ -18,38 +18,47 @@ namespace granary {
 namespace {
 
 // Process id plus a counter keeps two writers aimed at the same target (in this process or
-// another) from sharing a temporary.
+// another) from sharing a temporary; the process id also tells a later run whether the
+// writer is gone (stale_staging.h).
 fs::path temporary_beside(const fs::path& target, std::string_view tag) {
     static std::atomic<std::uint64_t> serial{0};
     return target.parent_path() / fmt::format(".{}.{}-{}-{}", target.filename().string(), tag,
                                               ::getpid(), serial.fetch_add(1));
 }
 
-struct FileCloser {
-    void operator()(std::FILE* f) const { std::fclose(f); }
+// A descriptor for reading a file back, closed whatever happens.
+struct ReadHandle {
+    int fd;
+    ~ReadHandle() {
+        if (fd >= 0) {
+            ::close(fd);
+        }
+    }
 };
 
 }  // namespace
 
 StagedFile::StagedFile(fs::path target, std::string_view tag, std::size_t buffer_bytes)
-    : target_(std::move(target)), path_(temporary_beside(target_, tag)) {
-    file_ = std::fopen(path_.c_str(), "wb");
-    if (file_ == nullptr) {
+    : target_(std::move(target)), path_(temporary_beside(target_, tag)), buffer_(buffer_bytes) {
+    fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+    if (fd_ < 0) {
         const int error = errno;
         owns_path_ = false;
         throw IoError(fmt::format("cannot create '{}' (temporary for '{}'): {}", path_.string(),
                                   target_.string(), std::strerror(error)));
     }
-    std::setvbuf(file_, nullptr, _IOFBF, buffer_bytes);
 }
 
 StagedFile::StagedFile(StagedFile&& other) noexcept
     : target_(std::move(other.target_)),
       path_(std::move(other.path_)),
-      file_(other.file_),
+      fd_(other.fd_),
+      buffer_(std::move(other.buffer_)),
+      buffered_(other.buffered_),
       bytes_(other.bytes_),
       owns_path_(other.owns_path_) {
-    other.file_ = nullptr;
+    other.fd_ = -1;
+    other.buffered_ = 0;
     other.owns_path_ = false;
 }
 
@@ -58,10 +67,11 @@ StagedFile::~StagedFile() {
 }
 
 void StagedFile::discard() {
-    if (file_ != nullptr) {
-        std::fclose(file_);
-        file_ = nullptr;
+    if (fd_ >= 0) {
+        ::close(fd_);
+        fd_ = -1;
     }
+    buffered_ = 0;
     if (owns_path_) {
         std::error_code ec;
         fs::remove(path_, ec);
@@ -69,62 +79,96 @@ void StagedFile::discard() {
     }
 }
 
+void StagedFile::require_open() const {
+    if (fd_ < 0) {
+        throw IoError(fmt::format("'{}' is already closed", path_.string()));
+    }
+}
+
+void StagedFile::flush_buffer() {
+    if (buffered_ > 0) {
+        durable::write_all(fd_, buffer_.data(), buffered_, path_);
+        buffered_ = 0;
+    }
+}
+
 void StagedFile::write(const void* data, std::size_t bytes) {
     if (bytes == 0) {
         return;
     }
-    if (file_ == nullptr) {
-        throw IoError(fmt::format("'{}' is already closed", path_.string()));
+    require_open();
+    if (buffered_ + bytes > buffer_.size()) {
+        flush_buffer();
     }
-    if (std::fwrite(data, 1, bytes, file_) != bytes) {
-        throw IoError(fmt::format("cannot write {} bytes at byte {} of '{}': {}", bytes, bytes_,
-                                  path_.string(), std::strerror(errno)));
+    if (bytes >= buffer_.size()) {
+        // Large pieces go straight to the file: copying them through the buffer gains nothing.
+        durable::write_all(fd_, data, bytes, path_);
+    } else {
+        std::memcpy(buffer_.data() + buffered_, data, bytes);
+        buffered_ += bytes;
     }
     bytes_ += bytes;
 }
 
+void StagedFile::write_at(std::uint64_t offset, const void* data, std::size_t bytes) {
+    require_open();
+    flush_buffer();
+    durable::write_all_at(fd_, data, bytes, offset, path_);
+}
+
 void StagedFile::close() {
-    if (file_ == nullptr) {
+    if (fd_ < 0) {
         return;
     }
-    const bool flushed = std::fflush(file_) == 0;
-    const int error = errno;
-    const bool closed = std::fclose(file_) == 0;
-    file_ = nullptr;
-    if (!flushed || !closed) {
-        throw IoError(fmt::format("cannot finish writing '{}': {}", path_.string(),
-                                  std::strerror(flushed ? errno : error)));
+    try {
+        flush_buffer();
+    } catch (const IoError&) {
+        ::close(fd_);
+        fd_ = -1;
+        throw;
+    }
+    const int closed = ::close(fd_);
+    fd_ = -1;
+    if (closed != 0) {
+        throw IoError(
+            fmt::format("cannot finish writing '{}': {}", path_.string(), std::strerror(errno)));
     }
 }
 
 void StagedFile::commit() {
+    require_open();
+    flush_buffer();
+    // On disk before the rename, so a crash never leaves the final name with missing data.
+    durable::sync_file(fd_, path_);
     close();
-    std::error_code ec;
-    fs::rename(path_, target_, ec);
-    if (ec) {
-        throw IoError(fmt::format("cannot rename '{}' to '{}': {}", path_.string(),
-                                  target_.string(), ec.message()));
-    }
+    durable::rename_durably(path_, target_);
     owns_path_ = false;
 }
 
 void StagedFile::copy_to(StagedFile& out) const {
-    const std::unique_ptr<std::FILE, FileCloser> in(std::fopen(path_.c_str(), "rb"));
-    if (!in) {
+    const ReadHandle in{::open(path_.c_str(), O_RDONLY | O_CLOEXEC)};
+    if (in.fd < 0) {
         throw IoError(fmt::format("cannot reopen '{}': {}", path_.string(), std::strerror(errno)));
     }
     // A fixed buffer: copying costs the same memory however large the array is.
     std::vector<char> buffer(std::size_t{1} << 20);
     std::uint64_t copied = 0;
     while (true) {
-        const std::size_t got = std::fread(buffer.data(), 1, buffer.size(), in.get());
-        out.write(buffer.data(), got);
-        copied += got;
-        if (got < buffer.size()) {
+        const auto got = ::read(in.fd, buffer.data(), buffer.size());
+        if (got < 0 && errno == EINTR) {
+            continue;
+        }
+        if (got < 0) {
+            throw IoError(
+                fmt::format("cannot read back '{}': {}", path_.string(), std::strerror(errno)));
+        }
+        if (got == 0) {
             break;
         }
+        out.write(buffer.data(), static_cast<std::size_t>(got));
+        copied += static_cast<std::uint64_t>(got);
     }
-    if (std::ferror(in.get()) != 0 || copied != bytes_) {
+    if (copied != bytes_) {
         throw IoError(
             fmt::format("read back {} of {} bytes from '{}'", copied, bytes_, path_.string()));
     }

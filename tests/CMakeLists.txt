@@ -29,7 +29,8 @@ target_link_libraries(granary_test_support PUBLIC granary_generate GTest::gtest)
 granary_target_warnings(granary_test_support)
 
 granary_add_test(core_test LABELS unit
-    SOURCES core/error_test.cpp core/atomic_directory_test.cpp core/edit_distance_test.cpp
+    SOURCES core/error_test.cpp core/staged_directory_test.cpp core/edit_distance_test.cpp
+        core/file_output_test.cpp
     LIBS granary_core)
 granary_add_test(ensight_writer_test LABELS unit
     SOURCES formats/ensight_writer_test.cpp

@@ -15,44 +15,8 @@
 
 namespace granary::ensight {
 
-OutputFile::OutputFile(std::filesystem::path path) : path_(std::move(path)) {
-    file_ = std::fopen(path_.c_str(), "wb");
-    if (file_ == nullptr) {
-        throw IoError(
-            fmt::format("cannot open '{}' for writing: {}", path_.string(), std::strerror(errno)));
-    }
-    std::setvbuf(file_, nullptr, _IOFBF, 1 << 20);
-}
-
-OutputFile::~OutputFile() {
-    if (file_ != nullptr) {
-        std::fclose(file_);
-    }
-}
-
-void OutputFile::write(const void* data, std::size_t bytes) {
-    if (bytes == 0) {
-        return;
-    }
-    if (std::fwrite(data, 1, bytes, file_) != bytes) {
-        throw IoError(fmt::format("cannot write {} bytes at byte {} of '{}': {}", bytes, bytes_,
-                                  path_.string(), std::strerror(errno)));
-    }
-    bytes_ += bytes;
-}
-
-void OutputFile::close() {
-    if (file_ == nullptr) {
-        return;
-    }
-    const bool flushed = std::fflush(file_) == 0;
-    const bool closed = std::fclose(file_) == 0;
-    file_ = nullptr;
-    if (!flushed || !closed) {
-        throw IoError(
-            fmt::format("cannot finish writing '{}': {}", path_.string(), std::strerror(errno)));
-    }
-}
+// Written in 1 MiB pieces: EnSight files are written once, front to back.
+OutputFile::OutputFile(const std::filesystem::path& path) : file_(path, "partial", 1 << 20) {}
 
 RecordWriter::RecordWriter(OutputFile& out, Encoding encoding, ByteOrder order)
     : out_(out),

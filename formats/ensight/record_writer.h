@@ -4,34 +4,31 @@
 // and fixed-width ASCII fields.
 
 #include <cstdint>
-#include <cstdio>
 #include <filesystem>
 #include <span>
 #include <string>
 #include <string_view>
 
+#include "core/staged_file.h"
 #include "formats/ensight/ensight_data.h"
 
 namespace granary::ensight {
 
-/// A file opened for writing whose every failure throws IoError naming the file.
+/// An EnSight output file: staged beside its name and committed (fsynced, renamed) by close(),
+/// so a failure never leaves a partial file under the final name. Every failure throws IoError
+/// naming the file.
 class OutputFile {
   public:
-    explicit OutputFile(std::filesystem::path path);
-    ~OutputFile();
-    OutputFile(const OutputFile&) = delete;
-    OutputFile& operator=(const OutputFile&) = delete;
+    explicit OutputFile(const std::filesystem::path& path);
 
-    void write(const void* data, std::size_t bytes);
-    /// Flushes and closes; throws if the data did not reach the file.
-    void close();
-    [[nodiscard]] const std::filesystem::path& path() const { return path_; }
-    [[nodiscard]] std::uint64_t bytes_written() const { return bytes_; }
+    void write(const void* data, std::size_t bytes) { file_.write(data, bytes); }
+    /// Commits the file under its name; throws if the data did not reach the disk.
+    void close() { file_.commit(); }
+    [[nodiscard]] const std::filesystem::path& path() const { return file_.target(); }
+    [[nodiscard]] std::uint64_t bytes_written() const { return file_.bytes_written(); }
 
   private:
-    std::filesystem::path path_;
-    std::FILE* file_ = nullptr;
-    std::uint64_t bytes_ = 0;
+    StagedFile file_;
 };
 
 /// Writes binary EnSight items; each call is one Fortran record when the encoding is Fortran.

@@ -41,23 +41,6 @@ std::string os_error() {
     return std::strerror(errno);
 }
 
-void write_all(int fd, const void* data, std::size_t n, std::uint64_t offset,
-               const std::filesystem::path& path) {
-    const auto* p = static_cast<const char*>(data);
-    while (n > 0) {
-        const auto w = ::pwrite(fd, p, n, static_cast<off_t>(offset));
-        if (w < 0) {
-            if (errno == EINTR) {
-                continue;
-            }
-            throw IoError(fmt::format("cannot write '{}': {}", path.string(), os_error()));
-        }
-        p += w;
-        n -= static_cast<std::size_t>(w);
-        offset += static_cast<std::uint64_t>(w);
-    }
-}
-
 void read_all(int fd, void* data, std::size_t n, std::uint64_t offset,
               const std::filesystem::path& path) {
     auto* p = static_cast<char*>(data);
@@ -246,25 +229,11 @@ std::vector<BlockEntry> parse_directory(std::span<const std::byte> bytes, std::u
 
 // ---------------------------------------------------------------------------------------------
 
+// Unbuffered: blocks are large and placed at their offsets; the header is filled in last.
 ChunkWriter::ChunkWriter(std::filesystem::path path)
-    : path_(std::move(path)),
-      temporary_(path_.parent_path() /
-                 fmt::format(".{}.tmp-{}", path_.filename().string(), ::getpid())) {
-    fd_ = ::open(temporary_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    if (fd_ < 0) {
-        throw IoError(fmt::format("cannot create '{}': {}", temporary_.string(), os_error()));
-    }
-}
+    : path_(std::move(path)), file_(path_, "tmp", 0) {}
 
-ChunkWriter::~ChunkWriter() {
-    if (fd_ >= 0) {
-        ::close(fd_);
-    }
-    if (!finished_) {
-        std::error_code ignored;
-        std::filesystem::remove(temporary_, ignored);
-    }
-}
+ChunkWriter::~ChunkWriter() = default;
 
 void ChunkWriter::add(BlockKey key, ValueType type, std::uint8_t components, std::uint64_t raw_size,
                       const EncodedBlock& block) {
@@ -281,7 +250,7 @@ void ChunkWriter::add(BlockKey key, ValueType type, std::uint8_t components, std
     e.stored_size = block.bytes.size();
     e.raw_size = raw_size;
     e.hash = checksum(block.bytes);
-    write_all(fd_, block.bytes.data(), block.bytes.size(), offset_, temporary_);
+    file_.write_at(offset_, block.bytes.data(), block.bytes.size());
     offset_ += block.bytes.size();
     raw_bytes_ += raw_size;
     entries_.push_back(std::move(e));
@@ -309,7 +278,7 @@ void ChunkWriter::add_streamed(
         const std::span<std::byte> part(piece.data(), n);
         fill(at, part);
         hash.update(part);
-        write_all(fd_, part.data(), n, offset_ + at, temporary_);
+        file_.write_at(offset_ + at, part.data(), n);
         at += n;
     }
     e.hash = hash.digest();
@@ -321,28 +290,11 @@ void ChunkWriter::add_streamed(
 ChunkSeal ChunkWriter::finish() {
     const auto directory = encode_directory(entries_);
     ChunkHeader h{offset_, directory.size(), checksum(directory)};
-    write_all(fd_, directory.data(), directory.size(), offset_, temporary_);
+    file_.write_at(offset_, directory.data(), directory.size());
     const auto header = encode_header(h);
-    write_all(fd_, header.data(), header.size(), 0, temporary_);
-    // On disk before the rename, so a crash never leaves a renamed file with missing blocks.
-    if (::fsync(fd_) != 0) {
-        throw IoError(fmt::format("cannot flush '{}': {}", temporary_.string(), os_error()));
-    }
-    ::close(fd_);
-    fd_ = -1;
-    std::error_code ec;
-    std::filesystem::rename(temporary_, path_, ec);
-    if (ec) {
-        throw IoError(fmt::format("cannot rename '{}' to '{}': {}", temporary_.string(),
-                                  path_.string(), ec.message()));
-    }
-    finished_ = true;
-    // The rename itself on disk, before a manifest can list the chunk.
-    const int dir = ::open(path_.parent_path().c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-    if (dir >= 0) {
-        ::fsync(dir);
-        ::close(dir);
-    }
+    file_.write_at(0, header.data(), header.size());
+    // On disk, and under its name, before a manifest can list the chunk.
+    file_.commit();
     return {offset_ + directory.size(), h.directory_hash, raw_bytes_};
 }
 

@@ -1,7 +1,7 @@
 #pragma once
 // A chunk file: a 64-byte header, blocks back to back, and a directory at the end naming every
-// block (what it holds, codec, sizes, checksum). Written under a temporary name and renamed into
-// place when complete; read block by block, each checked against its checksum before it is
+// block (what it holds, codec, sizes, checksum). Written as a StagedFile, committed under its
+// name when complete; read block by block, each checked against its checksum before it is
 // decoded (docs/store-format.md §Chunk files).
 
 #include <atomic>
@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "core/staged_file.h"
 #include "formats/store/block_codec.h"
 
 namespace granary::store {
@@ -78,7 +79,7 @@ struct ChunkSeal {
 };
 
 /// Writes one chunk file. Blocks are appended in any order; finish() writes the directory and
-/// header, flushes to disk and renames the file to its final name.
+/// header and commits the file (on disk, under its final name).
 class ChunkWriter {
   public:
     explicit ChunkWriter(std::filesystem::path path);
@@ -106,12 +107,10 @@ class ChunkWriter {
 
   private:
     std::filesystem::path path_;
-    std::filesystem::path temporary_;
-    int fd_ = -1;
+    StagedFile file_;
     std::uint64_t offset_ = kChunkHeaderSize;
     std::uint64_t raw_bytes_ = 0;
     std::vector<BlockEntry> entries_;
-    bool finished_ = false;
 };
 
 /// Reads blocks of one chunk file: whole blocks with pread (straight into the caller's array when

@@ -1,18 +1,15 @@
 #include "formats/store/manifest.h"
 
-#include <fcntl.h>
 #include <fmt/format.h>
-#include <unistd.h>
 
-#include <cerrno>
 #include <cmath>
-#include <cstring>
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "core/error.h"
+#include "core/staged_file.h"
 
 namespace granary::store {
 
@@ -124,10 +121,6 @@ class Reader {
   private:
     std::string file_;
 };
-
-std::string os_error() {
-    return std::strerror(errno);
-}
 
 }  // namespace
 
@@ -419,44 +412,10 @@ Manifest read_manifest(const std::filesystem::path& store) {
 
 void write_manifest(const std::filesystem::path& store, const Manifest& m) {
     const auto text = manifest_to_json(m);
-    const auto path = store / kManifestName;
-    const auto temporary = store / fmt::format(".{}.tmp-{}", kManifestName, ::getpid());
-    const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    if (fd < 0) {
-        throw IoError(fmt::format("cannot create '{}': {}", temporary.string(), os_error()));
-    }
-    std::size_t done = 0;
-    while (done < text.size()) {
-        const auto w = ::write(fd, text.data() + done, text.size() - done);
-        if (w < 0 && errno == EINTR) {
-            continue;
-        }
-        if (w <= 0) {
-            const auto err = os_error();
-            ::close(fd);
-            std::filesystem::remove(temporary);
-            throw IoError(fmt::format("cannot write '{}': {}", temporary.string(), err));
-        }
-        done += static_cast<std::size_t>(w);
-    }
-    const bool flushed = ::fsync(fd) == 0;
-    ::close(fd);
-    if (!flushed) {
-        std::filesystem::remove(temporary);
-        throw IoError(fmt::format("cannot flush '{}': {}", temporary.string(), os_error()));
-    }
-    std::error_code ec;
-    std::filesystem::rename(temporary, path, ec);
-    if (ec) {
-        throw IoError(fmt::format("cannot rename '{}' to '{}': {}", temporary.string(),
-                                  path.string(), ec.message()));
-    }
-    // The rename itself on disk: a crash after this returns keeps the new manifest.
-    const int dir = ::open(store.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-    if (dir >= 0) {
-        ::fsync(dir);
-        ::close(dir);
-    }
+    StagedFile file(store / kManifestName, "tmp", 0);
+    file.write(text);
+    // A crash after this returns keeps the new manifest; one before it, the old one.
+    file.commit();
 }
 
 }  // namespace granary::store

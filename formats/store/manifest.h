@@ -1,6 +1,6 @@
 #pragma once
 // manifest.json: everything a reader may trust about a store — steps, attributes, chunks with
-// their seals, parts and topologies. It is written last, by atomic rename, so a store lists only
+// their seals, parts and topologies. It is written last, atomically, so a store lists only
 // chunks that were complete (schemas/store-manifest.schema.json, docs/store-format.md).
 
 #include <array>
@@ -120,7 +120,7 @@ struct Manifest {
 [[nodiscard]] Manifest manifest_from_json(std::string_view text, const std::string& file);
 
 [[nodiscard]] Manifest read_manifest(const std::filesystem::path& store);
-/// Replaces `store`/manifest.json atomically: a temporary file, flushed, then renamed.
+/// Replaces `store`/manifest.json atomically and durably, as a committed StagedFile.
 void write_manifest(const std::filesystem::path& store, const Manifest& m);
 
 }  // namespace granary::store

@@ -5,18 +5,68 @@
 #include <algorithm>
 
 #include "core/error.h"
+#include "core/log.h"
+#include "core/stale_staging.h"
 
 namespace granary::store {
+namespace {
+
+// The store's lock, taken at once or (WhenLocked::wait) after its holder is done.
+FileLock lock_store(const std::filesystem::path& store, WhenLocked when_locked) {
+    const auto path = store / kLockName;
+    if (auto lock = FileLock::acquire(path, false)) {
+        return std::move(*lock);
+    }
+    const auto holder = FileLock::holder(path);
+    const auto who = holder > 0 ? fmt::format("another process (pid {})", holder)
+                                : std::string("another process");
+    if (when_locked == WhenLocked::fail) {
+        throw IoError(fmt::format(
+            "store '{}' is being written by {}; run this again when it has finished, or pass "
+            "--wait to wait for it",
+            store.string(), who));
+    }
+    log::info("store '{}' is being written by {}; waiting for it to finish", store.string(), who);
+    return std::move(*FileLock::acquire(path, true));
+}
+
+// What killed writers of `store` left: staging beside it and temporaries inside it whose
+// process is gone, and chunks that were put in place but never listed. Only safe under the
+// store's lock: an unlisted chunk may be one that the lock's holder is about to list.
+void remove_leftovers(const std::filesystem::path& store, const Manifest& m) {
+    const auto parent =
+        store.parent_path().empty() ? std::filesystem::path(".") : store.parent_path();
+    remove_stale_staging(parent, store.filename().string());
+    remove_stale_staging(store);
+    remove_stale_staging(store / "chunks");
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(store / "chunks", ec)) {
+        const auto file_name = e.path().filename().string();
+        const auto name = "chunks/" + file_name;
+        const bool listed = std::any_of(m.chunks.begin(), m.chunks.end(),
+                                        [&](const ChunkInfo& c) { return c.file == name; });
+        if (!listed && !parse_staging_name(file_name)) {
+            std::filesystem::remove(e.path(), ec);
+            log::info("removed '{}', a chunk the manifest never listed", e.path().string());
+        }
+    }
+}
+
+}  // namespace
 
 std::string chunk_file_name(std::size_t number) {
     return fmt::format("chunks/c{:06}.gch", number);
 }
 
 StoreWriter::StoreWriter(std::filesystem::path path, Manifest header, const StoreOptions& options,
-                         bool replace)
+                         bool replace, WhenLocked when_locked)
     : path_(std::move(path)),
       staged_(std::make_unique<StagedDirectory>(path_, replace)),
       manifest_(std::move(header)) {
+    if (replace && std::filesystem::is_directory(path_)) {
+        // Not while another process appends to the store that this one replaces.
+        lock_.emplace(lock_store(path_, when_locked));
+    }
     if (options.brick_rows == 0 || options.steps_per_chunk == 0) {
         throw ValueError("brick rows and steps per chunk must be positive");
     }
@@ -36,29 +86,17 @@ StoreWriter::StoreWriter(std::filesystem::path path, Manifest header, const Stor
     std::filesystem::create_directories(staged_->path() / "chunks");
 }
 
-StoreWriter StoreWriter::append(const std::filesystem::path& path) {
+StoreWriter StoreWriter::append(const std::filesystem::path& path, WhenLocked when_locked) {
+    if (!std::filesystem::exists(path / kManifestName)) {
+        (void)read_manifest(path);  // says why it is not a store; no lock file is made in it
+    }
     StoreWriter w;
     w.path_ = path;
+    w.lock_.emplace(lock_store(path, when_locked));
+    // Read under the lock: what the previous writer listed last.
     w.manifest_ = read_manifest(path);
     w.appending_ = true;
-    // Leftovers of an append that was killed: temporaries, and chunks the manifest never listed.
-    std::error_code ec;
-    for (const auto& e : std::filesystem::directory_iterator(path, ec)) {
-        if (e.path().filename().string().rfind(std::string(".") + kManifestName + ".tmp-", 0) ==
-            0) {
-            std::filesystem::remove(e.path(), ec);
-        }
-    }
-    for (const auto& e : std::filesystem::directory_iterator(path / "chunks", ec)) {
-        const auto name = "chunks/" + e.path().filename().string();
-        bool listed = false;
-        for (const auto& c : w.manifest_.chunks) {
-            listed = listed || c.file == name;
-        }
-        if (!listed) {
-            std::filesystem::remove(e.path(), ec);
-        }
-    }
+    remove_leftovers(path, w.manifest_);
     return w;
 }
 

@@ -1,13 +1,17 @@
 #pragma once
-// Writes a store: a new one in a hidden staging folder that finish() renames into place, or more
+// Writes a store: a new one in a hidden staging folder that finish() puts in place, or more
 // steps appended to an existing one, whose manifest is replaced after each new chunk so that a
-// kill at any moment leaves the store as it was after the last complete chunk.
+// kill at any moment leaves the store as it was after the last complete chunk. A writer of an
+// existing store (an append, a replacement) holds the store's lock file throughout, so that two
+// never interleave their chunks and manifests.
 
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <vector>
 
-#include "core/atomic_directory.h"
+#include "core/file_lock.h"
+#include "core/staged_directory.h"
 #include "formats/store/chunk_builder.h"
 #include "formats/store/manifest.h"
 
@@ -31,14 +35,27 @@ struct StoreOptions {
     bool tracks = false;
 };
 
+/// The lock file inside a store, held by whichever process writes it.
+inline constexpr char kLockName[] = "write.lock";
+
+/// What a writer does when another process holds the store's lock.
+enum class WhenLocked {
+    fail,  ///< throw IoError at once, naming the process that holds it
+    wait,  ///< wait until that process is done
+};
+
 class StoreWriter {
   public:
     /// A new store at `path`; `header` gives source, IDs, attributes (position first) and part
-    /// variables. Throws ValueError if `path` exists and `replace` is false.
+    /// variables. Throws ValueError if `path` exists and `replace` is false; when replacing an
+    /// existing store, holds its lock until done.
     StoreWriter(std::filesystem::path path, Manifest header, const StoreOptions& options,
-                bool replace);
-    /// More steps for the store at `path`.
-    static StoreWriter append(const std::filesystem::path& path);
+                bool replace, WhenLocked when_locked = WhenLocked::fail);
+    /// More steps for the store at `path`, holding its lock while the writer lives. Removes
+    /// what killed writers left: staging beside the store and temporaries inside it whose
+    /// process is gone, and chunk files the manifest does not list.
+    static StoreWriter append(const std::filesystem::path& path,
+                              WhenLocked when_locked = WhenLocked::fail);
 
     StoreWriter(StoreWriter&&) noexcept;
     StoreWriter& operator=(StoreWriter&&) noexcept;
@@ -59,7 +76,7 @@ class StoreWriter {
     /// Records what the tracker did (IDs from --ids track).
     void set_tracking_stats(std::uint64_t linked, std::uint64_t ambiguous, std::uint64_t born,
                             std::uint64_t ended);
-    /// Writes the manifest; a new store is renamed into place.
+    /// Writes the manifest; a new store is put in place.
     void finish();
 
   private:
@@ -67,6 +84,7 @@ class StoreWriter {
     [[nodiscard]] std::filesystem::path folder() const;
 
     std::filesystem::path path_;
+    std::optional<FileLock> lock_;  // first: released after everything else is done
     std::unique_ptr<StagedDirectory> staged_;
     Manifest manifest_;
     int zstd_level_ = 1;  // not in the manifest: an append uses the default

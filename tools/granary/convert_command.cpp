@@ -27,6 +27,7 @@ struct ConvertRequest {
     convert::ConvertOptions options;
     bool json = false;
     bool quiet = false;
+    bool wait = false;
 };
 
 }  // namespace
@@ -76,6 +77,9 @@ Action setup_convert(CLI::App& app) {
     app.add_flag("--append", r->options.append,
                  "Add the run's steps that the store does not have yet (old chunks are kept)");
     app.add_flag("--force", r->options.replace, "Replace an existing store");
+    app.add_flag("--wait", r->wait,
+                 "If another process is writing the store (an --append, a --force), wait for it "
+                 "to finish instead of failing at once");
     app.add_flag("--json", r->json, "Print the summary as JSON");
     app.add_flag("--quiet", r->quiet, "No progress bar and no summary");
     return [r]() {
@@ -91,6 +95,7 @@ Action setup_convert(CLI::App& app) {
         r->options.store.column_codec = codec(r->codec);
         r->options.store.position_codec = codec(r->position_codec);
         r->options.progress = !r->quiet && !r->json;
+        r->options.when_locked = r->wait ? store::WhenLocked::wait : store::WhenLocked::fail;
         const auto s = convert::convert_ensight(r->case_file, r->store, r->options);
         if (r->quiet) {
             return kOk;

@@ -7,7 +7,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
-#include "core/atomic_directory.h"
+#include "core/staged_directory.h"
 #include "tools/generate/dem_case.h"
 #include "tools/granary/command_table.h"
 

@@ -1,18 +1,26 @@
-#include "core/atomic_directory.h"
+#include "core/staged_directory.h"
 
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include "core/durable_io.h"
 #include "core/error.h"
+#include "core/stale_staging.h"
 
 namespace fs = std::filesystem;
 
 namespace granary {
 namespace {
+
 fs::path sibling(const fs::path& target, const char* tag) {
     return target.parent_path() /
            fmt::format(".{}.{}-{}", target.filename().string(), tag, ::getpid());
 }
+
+fs::path folder_of(const fs::path& path) {
+    return path.parent_path().empty() ? fs::path(".") : path.parent_path();
+}
+
 }  // namespace
 
 StagedDirectory::StagedDirectory(fs::path target, bool replace)
@@ -32,6 +40,7 @@ StagedDirectory::StagedDirectory(fs::path target, bool replace)
                                       target_.parent_path().string(), ec.message()));
         }
     }
+    remove_stale_staging(folder_of(target_), target_.filename().string());
     staging_ = sibling(target_, "partial");
     std::error_code ec;
     fs::remove_all(staging_, ec);
@@ -49,7 +58,8 @@ StagedDirectory::~StagedDirectory() {
 }
 
 void StagedDirectory::commit() {
-    std::error_code ec;
+    // Every file's data and every name inside on disk before the folder gets its final name.
+    durable::sync_tree(staging_);
     fs::path old;
     if (fs::exists(target_)) {
         if (!replace_) {
@@ -57,19 +67,12 @@ void StagedDirectory::commit() {
                 fmt::format("output folder '{}' appeared while writing", target_.string()));
         }
         old = sibling(target_, "old");
-        fs::rename(target_, old, ec);
-        if (ec) {
-            throw IoError(
-                fmt::format("cannot move old '{}' aside: {}", target_.string(), ec.message()));
-        }
+        durable::rename_durably(target_, old);
     }
-    fs::rename(staging_, target_, ec);
-    if (ec) {
-        throw IoError(fmt::format("cannot rename '{}' to '{}': {}", staging_.string(),
-                                  target_.string(), ec.message()));
-    }
+    durable::rename_durably(staging_, target_);
     committed_ = true;
     if (!old.empty()) {
+        std::error_code ec;
         fs::remove_all(old, ec);
     }
 }

@@ -1,12 +1,15 @@
 #pragma once
-// Builds a directory under a temporary name and renames it into place only when complete, so a
-// failure or kill never leaves a half-written output folder under the final name.
+// Builds an output folder under a hidden temporary name and moves it into place only when
+// complete and on disk, so a failure or kill never leaves a half-written output folder under
+// the final name, and a committed folder survives a power cut.
 
 #include <filesystem>
 
 namespace granary {
 
-/// A staging folder beside `target`; commit() renames it to `target`, else it is removed.
+/// A staging folder `.<target name>.partial-<pid>` beside `target`; commit() puts it in place,
+/// else it is removed. Staging folders and files of `target` left by processes that are gone
+/// are removed when one is made (stale_staging.h).
 class StagedDirectory {
   public:
     /// Throws ValueError if `target` exists and `replace` is false.
@@ -18,7 +21,8 @@ class StagedDirectory {
     /// The folder to write into.
     [[nodiscard]] const std::filesystem::path& path() const { return staging_; }
     [[nodiscard]] const std::filesystem::path& target() const { return target_; }
-    /// Moves the staging folder to the target name (replacing an old one if allowed).
+    /// fsyncs every file and folder written, then renames the staging folder to the target
+    /// name (moving an old one aside first if allowed) and fsyncs the folder holding it.
     void commit();
 
   private:

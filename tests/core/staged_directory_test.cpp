@@ -1,4 +1,4 @@
-#include "core/atomic_directory.h"
+#include "core/staged_directory.h"
 
 #include <gtest/gtest.h>
 

@@ -47,6 +47,9 @@ granary_add_test(geometry_reader_test LABELS unit
 granary_add_test(variable_reader_test LABELS unit
     SOURCES formats/variable_reader_test.cpp
     LIBS granary_formats granary_test_support)
+granary_add_test(number_spelling_test LABELS unit
+    SOURCES formats/number_spelling_test.cpp
+    LIBS granary_formats granary_test_support)
 granary_add_test(ensight_run_test LABELS unit
     SOURCES formats/ensight_run_test.cpp
     LIBS granary_formats granary_test_support)

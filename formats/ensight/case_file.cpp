@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cctype>
-#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -13,6 +12,7 @@
 #include <utility>
 
 #include "core/error.h"
+#include "formats/ensight/number_field.h"
 
 namespace granary::ensight {
 namespace {
@@ -44,39 +44,17 @@ std::string lower(std::string_view s) {
     return out;
 }
 
+// Numbers are read as every EnSight parser reads them (number_field.h): a leading '+' and the
+// Fortran exponents (1.0D+00, 1.0+00) included.
 std::optional<long long> to_integer(std::string_view s) {
-    // from_chars refuses a leading '+', which Fortran-style writers emit.
-    if (s.size() > 1 && s.front() == '+' && s[1] != '-' && s[1] != '+') {
-        s.remove_prefix(1);
-    }
-    long long value = 0;
-    const auto* end = s.data() + s.size();
-    const auto [ptr, ec] = std::from_chars(s.data(), end, value);
-    if (s.empty() || ec != std::errc{} || ptr != end) {
-        return std::nullopt;
-    }
-    return value;
+    const auto v = parse_int(s);
+    return v ? std::optional<long long>(*v) : std::nullopt;
 }
 
+// Times and constants must also be finite.
 std::optional<double> to_real(std::string_view s) {
-    if (s.size() > 1 && s.front() == '+' && s[1] != '-' && s[1] != '+') {
-        s.remove_prefix(1);
-    }
-    // Fortran writers may use a 'D' exponent (1.0D+00); from_chars only knows 'e'.
-    std::string fixed;
-    if (s.find_first_of("dD") != std::string_view::npos) {
-        fixed.assign(s);
-        std::replace(fixed.begin(), fixed.end(), 'd', 'e');
-        std::replace(fixed.begin(), fixed.end(), 'D', 'e');
-        s = fixed;
-    }
-    double value = 0.0;
-    const auto* end = s.data() + s.size();
-    const auto [ptr, ec] = std::from_chars(s.data(), end, value, std::chars_format::general);
-    if (s.empty() || ec != std::errc{} || ptr != end || !std::isfinite(value)) {
-        return std::nullopt;
-    }
-    return value;
+    const auto v = parse_double(s);
+    return v && std::isfinite(*v) ? v : std::nullopt;
 }
 
 struct Token {

@@ -1,12 +1,10 @@
 #include "formats/ensight/variable_reader.h"
 
-#include <fast_float/fast_float.h>
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <array>
 #include <bit>
-#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -16,6 +14,8 @@
 #include "core/error.h"
 #include "formats/ensight/ascii_input.h"
 #include "formats/ensight/binary_input.h"
+#include "formats/ensight/number_field.h"
+#include "formats/ensight/step_cursor.h"
 
 namespace granary::ensight {
 namespace {
@@ -59,10 +59,6 @@ bool iequals(std::string_view a, std::string_view b) {
                                               [](char x, char y) { return lower(x) == lower(y); });
 }
 
-bool istarts_with(std::string_view s, std::string_view prefix) {
-    return s.size() >= prefix.size() && iequals(s.substr(0, prefix.size()), prefix);
-}
-
 /// The first blank-separated word of `s` and the trimmed rest.
 std::pair<std::string_view, std::string_view> split_word(std::string_view s) {
     s = trim(s);
@@ -73,21 +69,8 @@ std::pair<std::string_view, std::string_view> split_word(std::string_view s) {
     return {s.substr(0, i), trim(s.substr(i))};
 }
 
-bool is_end_step(std::string_view s) {
-    return iequals(trim(s), "END TIME STEP");
-}
-
-bool is_begin_step(std::string_view s) {
-    return iequals(trim(s), "BEGIN TIME STEP");
-}
-
 bool is_part_keyword(std::string_view s) {
     return iequals(split_word(s).first, "part");
-}
-
-bool is_banner(std::string_view s) {
-    s = trim(s);
-    return istarts_with(s, "c binary") || istarts_with(s, "fortran binary");
 }
 
 std::string shorten(std::string_view s) {
@@ -99,80 +82,10 @@ const char* plural(std::size_t n) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Number fields
-
-/// Fortran's other spellings: a D exponent (1.5D+02), or an exponent without its letter
-/// (3.300003+000, 0.12345-100: Ew.d drops the E for three-digit exponents).
-bool parse_fortran_float(const char* b, const char* e, float& v) {
-    std::array<char, 48> buf{};
-    const auto n = static_cast<std::size_t>(e - b);
-    if (n + 1 > buf.size()) {
-        return false;
-    }
-    // Only one exponent: the first D, or the first sign that follows a digit or point.
-    std::size_t out = 0;
-    bool changed = false;
-    for (std::size_t i = 0; i < n; ++i) {
-        const char c = b[i];
-        if (!changed && (c == 'd' || c == 'D')) {
-            buf[out++] = 'e';
-            changed = true;
-            continue;
-        }
-        if (!changed && (c == '+' || c == '-') && i > 0 &&
-            ((b[i - 1] >= '0' && b[i - 1] <= '9') || b[i - 1] == '.')) {
-            buf[out++] = 'e';
-            changed = true;
-        }
-        buf[out++] = c;
-    }
-    if (!changed) {
-        return false;
-    }
-    const auto r = fast_float::from_chars(buf.data(), buf.data() + out, v);
-    return r.ptr == buf.data() + out &&
-           (r.ec == std::errc() || r.ec == std::errc::result_out_of_range);
-}
-
-bool parse_float_field(const char* b, const char* e, float& v) {
-    while (b < e && is_blank(*b)) {
-        ++b;
-    }
-    while (e > b && is_blank(e[-1])) {
-        --e;
-    }
-    if (b < e && *b == '+' && e - b > 1 && b[1] != '-' && b[1] != '+') {
-        ++b;
-    }
-    if (b == e) {
-        return false;
-    }
-    const auto r = fast_float::from_chars(b, e, v);
-    if (r.ptr == e && (r.ec == std::errc() || r.ec == std::errc::result_out_of_range)) {
-        return true;
-    }
-    return parse_fortran_float(b, e, v);
-}
-
-bool parse_int_field(const char* b, const char* e, std::int32_t& v) {
-    while (b < e && is_blank(*b)) {
-        ++b;
-    }
-    while (e > b && is_blank(e[-1])) {
-        --e;
-    }
-    if (b < e && *b == '+' && e - b > 1 && b[1] != '-' && b[1] != '+') {
-        ++b;
-    }
-    if (b == e) {
-        return false;
-    }
-    const auto r = std::from_chars(b, e, v);
-    return r.ptr == e && r.ec == std::errc();
-}
+// Number lines (the fields themselves: number_field.h)
 
 bool parse_int_text(std::string_view s, std::int32_t& v) {
-    return parse_int_field(s.data(), s.data() + s.size(), v);
+    return parse_int32_field(s.data(), s.data() + s.size(), v);
 }
 
 /// Parses one line of numbers: 12-column fields when the line is exactly such fields, else
@@ -268,43 +181,15 @@ std::optional<ByteOrder> guess_float_order(const char* p, std::size_t n) {
 class Cursor {
   public:
     explicit Cursor(const StepSource& source) : file_(source.file) {
-        if (!file_) {
-            throw ValueError("variable reader: the step source has no file");
-        }
-        if (source.offset > file_->size()) {
-            throw FormatError(file_->path().string(), std::nullopt, source.offset,
-                              fmt::format("the step starts beyond the end of the file ({} bytes)",
-                                          file_->size()));
-        }
+        check_step_source(source, "variable reader");
+        bool in_step = false;
         if (source.encoding == Encoding::ascii) {
-            ascii_.emplace(file_, source.offset, std::max<std::size_t>(source.first_line, 1));
-            const auto first = ascii_->peek_line();
-            if (first && is_begin_step(*first)) {
-                ascii_->line("BEGIN TIME STEP");
-            }
+            ascii_.emplace(open_ascii_step(source, in_step));
             return;
         }
         framing_ =
             source.encoding == Encoding::fortran_binary ? Framing::fortran : Framing::c_binary;
-        auto order = source.byte_order;
-        if (framing_ == Framing::fortran && !order && file_->size() - source.offset >= 4) {
-            // Every step starts with an 80-byte string record: its marker gives the order.
-            const char* p = file_->data() + source.offset;
-            if (load32(p, ByteOrder::big) == 80) {
-                order = ByteOrder::big;
-            } else if (load32(p, ByteOrder::little) == 80) {
-                order = ByteOrder::little;
-            }
-        }
-        bin_.emplace(file_, framing_, order, source.offset);
-        auto first = bin_->peek_string80();
-        if (first && is_banner(*first)) {
-            bin_->string80("the binary banner");
-            first = bin_->peek_string80();
-        }
-        if (first && is_begin_step(*first)) {
-            bin_->string80("BEGIN TIME STEP");
-        }
+        bin_.emplace(open_binary_step(source, in_step));
     }
 
     [[nodiscard]] bool binary() const { return bin_.has_value(); }
@@ -432,7 +317,7 @@ class Cursor {
                     ascii_->fail(fmt::format("more than the {} integer{} of {} expected",
                                              out.size(), plural(out.size()), what));
                 }
-                if (!parse_int_field(text.data() + start, text.data() + i, out[n])) {
+                if (!parse_int32_field(text.data() + start, text.data() + i, out[n])) {
                     ascii_->fail(fmt::format("expected {} integer{} of {}, found {} and then '{}'",
                                              out.size(), plural(out.size()), what, n,
                                              shorten(text.substr(start, i - start))));
@@ -705,61 +590,6 @@ std::size_t part_index(Cursor& in, const std::unordered_map<std::int32_t, std::s
     return it->second;
 }
 
-// ---------------------------------------------------------------------------------------------
-// Measured particle lines
-
-bool parse_particle(std::string_view body, std::int32_t& id, float* xyz) {
-    // Fixed columns: id %8d (wider when the id needs it) then x y z %12.5e, counted from the
-    // right so that an id of 10^8 or more still works.
-    auto fixed = [&](std::size_t id_width) {
-        const char* p = body.data();
-        if (!parse_int_field(p, p + id_width, id)) {
-            return false;
-        }
-        p += id_width;
-        for (int k = 0; k < 3; ++k, p += kField) {
-            if (!parse_float_field(p, p + kField, xyz[k])) {
-                return false;
-            }
-        }
-        return true;
-    };
-    if (body.size() == 8 + 3 * kField && fixed(8)) {
-        return true;
-    }
-    // Free format: four blank-separated numbers.
-    std::array<std::string_view, 4> tok;
-    std::size_t n = 0;
-    std::size_t i = 0;
-    while (i < body.size() && n <= 4) {
-        while (i < body.size() && is_blank(body[i])) {
-            ++i;
-        }
-        if (i == body.size()) {
-            break;
-        }
-        const std::size_t start = i;
-        while (i < body.size() && !is_blank(body[i])) {
-            ++i;
-        }
-        if (n < 4) {
-            tok[n] = body.substr(start, i - start);
-        }
-        ++n;
-    }
-    if (n == 4 && parse_int_text(tok[0], id)) {
-        bool ok = true;
-        for (int k = 0; k < 3 && ok; ++k) {
-            const auto t = tok[static_cast<std::size_t>(k) + 1];
-            ok = parse_float_field(t.data(), t.data() + t.size(), xyz[k]);
-        }
-        if (ok) {
-            return true;
-        }
-    }
-    return body.size() > 3 * kField && fixed(body.size() - 3 * kField);
-}
-
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -799,7 +629,8 @@ void read_measured_geometry(const StepSource& source, MeasuredGeometry& g) {
                                    plural(np), i));
             }
             const auto body = rtrim(a.line("a particle line"));
-            if (!parse_particle(body, p.ids[i], p.xyz.data() + 3 * i)) {
+            if (!split_node_line(body, true, p.ids[i],
+                                 std::span<float, 3>(p.xyz.data() + 3 * i, 3))) {
                 a.fail(
                     fmt::format("expected particle {} of {}: an id (%8d) and x y z (%12.5e), "
                                 "found '{}'",

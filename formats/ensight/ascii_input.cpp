@@ -143,6 +143,10 @@ bool split_node_line(std::string_view body, bool has_id, std::int32_t& id,
         return (body.size() > 24 && body.size() <= 36 && fixed_xyz(body, xyz)) ||
                free_xyz(body, xyz);
     }
+    // The writers' own layout first: it is the common case and the cheapest.
+    if (body.size() == 44 && id_then_xyz(body, 8, id, xyz)) {
+        return true;
+    }
     std::array<std::string_view, 4> t;
     if (blank_tokens(body, t, 4)) {
         const auto v = parse_int32(t[0]);

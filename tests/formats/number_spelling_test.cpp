@@ -10,6 +10,7 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -49,7 +50,7 @@ double truth_d(const std::string& plain) {
 }
 
 fs::path spit(const std::string& name, const std::string& text) {
-    const auto path = granary::testing::scratch_path(name);
+    auto path = granary::testing::scratch_path(name);
     std::ofstream(path, std::ios::binary) << text;
     return path;
 }

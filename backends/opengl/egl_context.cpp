@@ -9,6 +9,7 @@
 #include <string_view>
 #include <vector>
 
+#include "backends/opengl/no_context_error.h"
 #include "core/error.h"
 
 namespace granary::render::gl {
@@ -137,8 +138,9 @@ EglContext::EglContext() {
                                    version != nullptr ? version : "?");
         return;
     }
-    throw Error(fmt::format("no headless OpenGL 4.5 context could be made through EGL (tried: {})",
-                            tried.empty() ? "nothing: no EGL platform offered" : tried));
+    throw NoOpenGLContextError(
+        fmt::format("no headless OpenGL 4.5 context could be made through EGL (tried: {})",
+                    tried.empty() ? "nothing: no EGL platform offered" : tried));
 }
 
 EglContext::~EglContext() {

@@ -9,8 +9,9 @@ namespace granary::render::gl {
 
 class EglContext {
   public:
-    /// Creates the context and makes it current on this thread; throws granary::Error saying
-    /// what was tried when no platform gives an OpenGL 4.5 core context.
+    /// Creates the context and makes it current on this thread; throws NoOpenGLContextError
+    /// (no_context_error.h) saying what was tried when no platform gives an OpenGL 4.5 core
+    /// context.
     EglContext();
     ~EglContext();
     EglContext(const EglContext&) = delete;

@@ -27,7 +27,8 @@ struct OpenGLStats {
 
 class OpenGLRenderer final : public Renderer {
   public:
-    /// Makes the EGL context; throws granary::Error when no OpenGL 4.5 context can be had.
+    /// Makes the EGL context; throws NoOpenGLContextError (no_context_error.h) when no OpenGL
+    /// 4.5 context can be had, another granary::Error when the backend fails on one that can.
     /// Particle batches go to the GPU in chunks of `chunk_particles` (default 4 Mi: 64 MiB
     /// buffers), so that no buffer grows with the run.
     explicit OpenGLRenderer(std::size_t chunk_particles = std::size_t{1} << 22);

@@ -4,11 +4,14 @@
 // reason) where no headless OpenGL 4.5 context can be made.
 #include "backends/opengl/opengl_renderer.h"
 
+#include "backends/opengl/no_context_error.h"
+
 #include "backends/camera.h"
 #include "backends/framebuffer_compare.h"
 #include "backends/registry.h"
 #include "backends/shading.h"
 #include "core/error.h"
+#include "tests/support/skip_policy.h"
 
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
@@ -37,24 +40,36 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 // An ID that needs all 64 bits of the ID buffer's two words.
 constexpr std::uint64_t kBigId = (std::uint64_t{1} << 41) + 12345;
 
-// Why no context can be made here, or nothing when one can (tried once).
-const std::optional<std::string>& no_context_reason() {
-    static const std::optional<std::string> reason = []() -> std::optional<std::string> {
+// Whether a renderer can be made here, tried once: only the want of an OpenGL 4.5 context
+// (NoOpenGLContextError) is the machine's doing; any other error is the backend's fault.
+struct Probe {
+    std::optional<std::string> no_context;  ///< why no context can be made here
+    std::optional<std::string> broken;      ///< why the backend failed where one can
+};
+
+const Probe& probe() {
+    static const Probe result = [] {
+        Probe p;
         try {
-            const OpenGLRenderer probe;
-            return std::nullopt;
+            const OpenGLRenderer renderer;
+        } catch (const NoOpenGLContextError& e) {
+            p.no_context = e.what();
         } catch (const Error& e) {
-            return std::string(e.what());
+            p.broken = e.what();
         }
+        return p;
     }();
-    return reason;
+    return result;
 }
 
 class OpenGLRendererTest : public ::testing::Test {
   protected:
     void SetUp() override {
-        if (const auto& why = no_context_reason()) {
-            GTEST_SKIP() << "no OpenGL context: " << *why;
+        if (const auto& why = probe().broken) {
+            FAIL() << "the OpenGL backend cannot be constructed: " << *why;
+        }
+        if (const auto& why = probe().no_context) {
+            GRANARY_SKIP_UNLESS_REQUIRED("no OpenGL context: " + *why);
         }
     }
 };

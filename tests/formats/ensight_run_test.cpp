@@ -12,6 +12,7 @@
 #include "formats/ensight/geometry_writer.h"
 #include "formats/ensight/variable_writer.h"
 #include "tests/support/scratch.h"
+#include "tests/support/skip_policy.h"
 
 namespace fs = std::filesystem;
 
@@ -62,7 +63,7 @@ TEST(EnsightRun, MovingMeshWithChangeCoordsOnlyTakesElementsFromTheConnectivityS
 
 TEST(EnsightRun, StepsAreTheUnionOfTheTimeSetsInUse) {
     if (!fs::exists(kSamples)) {
-        GTEST_SKIP() << "the samples folder " << kSamples << " is absent";
+        GRANARY_SKIP_UNLESS_REQUIRED("the samples folder " + kSamples.string() + " is absent");
     }
     // LShape: geometry in time set 2 (one step), displacement in time set 1 (11 steps), both
     // single-file transient.
@@ -81,7 +82,7 @@ TEST(EnsightRun, StepsAreTheUnionOfTheTimeSetsInUse) {
 
 TEST(EnsightRun, SingleFileTransientStepsAreIndexed) {
     if (!fs::exists(kSamples)) {
-        GTEST_SKIP() << "the samples folder " << kSamples << " is absent";
+        GRANARY_SKIP_UNLESS_REQUIRED("the samples folder " + kSamples.string() + " is absent");
     }
     for (const char* name : {"vtkdata-blow/blow1_ascii.case", "vtkdata-blow/blow1_bin.case",
                              "vtkdata-blow/blow3_bin.case"}) {

@@ -25,8 +25,11 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "formats/ensight/ensight_run.h"
+#include "tests/support/skip_policy.h"
 #include "tools/generate/dem_case.h"
 #include "tools/generate/run_writer.h"
 
@@ -74,6 +77,64 @@ bool vtk_reorders(ElementType t) {
     return t == ElementType::bar3 || t == ElementType::penta6 || t == ElementType::penta15;
 }
 
+// VTK's array for one of our node or element variables on one part, and which of its components
+// holds our component 0.
+struct VtkArray {
+    const VariableData* ours = nullptr;
+    vtkDataArray* array = nullptr;
+    int first_component = 0;
+};
+
+// Where VTK keeps our variable `name`: under the same name, except that VTK reads a complex
+// scalar X as one two-component array X (real, imaginary) where we read two scalars X_r and X_i
+// (complex vectors VTK reads as X_r and X_i, as we do).
+std::pair<std::string, int> vtk_name(const CaseDefinition& d, const std::string& name) {
+    for (const auto& e : d.variables) {
+        if (e.shape == VariableShape::complex_scalar && name == e.name + "_r") {
+            return {e.name, 0};
+        }
+        if (e.shape == VariableShape::complex_scalar && name == e.name + "_i") {
+            return {e.name, 1};
+        }
+    }
+    return {name, 0};
+}
+
+bool all_undefined(const std::vector<float>& values) {
+    return std::all_of(values.begin(), values.end(), [](float v) { return std::isnan(v); });
+}
+
+// VTK's arrays for our variables at `location` on part `p`. A variable must have its array, of
+// the same number of components, unless it is undefined on the whole part (every value NaN:
+// VTK then makes no array for that part, and there is nothing to compare).
+std::vector<VtkArray> vtk_arrays(const EnsightRun& run, const StepData& ours, std::size_t p,
+                                 VariableLocation location, vtkDataSetAttributes* theirs,
+                                 Mismatches& bad) {
+    std::vector<VtkArray> out;
+    for (const auto& v : ours.variables) {
+        if (v.location != location || p >= v.part_values.size() || v.part_values[p].empty()) {
+            continue;
+        }
+        const auto [name, first] = vtk_name(run.definition(), v.name);
+        vtkDataArray* a = theirs->GetArray(name.c_str());
+        if (a == nullptr) {
+            bad.check(all_undefined(v.part_values[p]),
+                      fmt::format("VTK has no array '{}' for our variable {} on part {}", name,
+                                  v.name, p));
+            continue;
+        }
+        const int components = first + v.components;
+        bad.check(name == v.name ? a->GetNumberOfComponents() == v.components
+                                 : a->GetNumberOfComponents() == 2,
+                  fmt::format("VTK's array '{}' has {} components for our {} with {}", name,
+                              a->GetNumberOfComponents(), v.name, v.components));
+        if (a->GetNumberOfComponents() >= components) {
+            out.push_back({&v, a, first});
+        }
+    }
+    return out;
+}
+
 struct Expectation {
     /// VTK 9.1 misreads Fortran measured geometry (coordinates shifted by one record marker).
     bool vtk_particle_positions = true;
@@ -117,6 +178,10 @@ std::size_t compare_step(const EnsightRun& run, vtkGenericEnSightReader* reader,
     for (std::size_t p = 0; p < std::min(grids.size(), parts.size()); ++p) {
         const auto& part = parts[p];
         vtkUnstructuredGrid* g = grids[p];
+        const auto node_arrays =
+            vtk_arrays(run, ours, p, VariableLocation::node, g->GetPointData(), bad);
+        const auto element_arrays =
+            vtk_arrays(run, ours, p, VariableLocation::element, g->GetCellData(), bad);
         std::size_t cells = 0;
         for (const auto& b : part.blocks) {
             cells += b.element_count();
@@ -169,50 +234,36 @@ std::size_t compare_step(const EnsightRun& run, vtkGenericEnSightReader* reader,
                                           part.name, keyword(b.type), el, k, x[0], x[1], x[2],
                                           part.x[local], part.y[local], part.z[local]));
                     ++compared;
-                    for (const auto& v : ours.variables) {
-                        if (v.location != VariableLocation::node || v.part_values.empty()) {
-                            continue;
-                        }
-                        vtkDataArray* a = g->GetPointData()->GetArray(v.name.c_str());
-                        if (a == nullptr) {
-                            continue;
-                        }
-                        const int nc = std::min(v.components, a->GetNumberOfComponents());
-                        for (int comp = 0; comp < nc; ++comp) {
+                    for (const auto& [vp, a, first] : node_arrays) {
+                        const auto& v = *vp;
+                        for (int comp = 0; comp < v.components; ++comp) {
                             const float mine =
                                 v.part_values[p][local * static_cast<std::size_t>(v.components) +
                                                  ours_component(v.components, comp)];
                             if (std::isnan(mine)) {
                                 continue;  // undefined here; VTK has no way to say so
                             }
-                            bad.check(close(a->GetComponent(vid, comp), mine),
+                            const double theirs = a->GetComponent(vid, first + comp);
+                            bad.check(close(theirs, mine),
                                       fmt::format("{} component {} at part {} node {}: VTK {}, "
                                                   "ours {}",
-                                                  v.name, comp, part.name, local,
-                                                  a->GetComponent(vid, comp), mine));
+                                                  v.name, comp, part.name, local, theirs, mine));
                             ++compared;
                         }
                     }
                 }
-                for (const auto& v : ours.variables) {
-                    if (v.location != VariableLocation::element || v.part_values.empty()) {
-                        continue;
-                    }
-                    vtkDataArray* a = g->GetCellData()->GetArray(v.name.c_str());
-                    if (a == nullptr) {
-                        continue;
-                    }
-                    const int nc = std::min(v.components, a->GetNumberOfComponents());
-                    for (int comp = 0; comp < nc; ++comp) {
+                for (const auto& [vp, a, first] : element_arrays) {
+                    const auto& v = *vp;
+                    for (int comp = 0; comp < v.components; ++comp) {
                         const auto index = static_cast<std::size_t>(cell) *
                                                static_cast<std::size_t>(v.components) +
                                            ours_component(v.components, comp);
                         const float mine = v.part_values[p][index];
                         if (!std::isnan(mine)) {
-                            bad.check(
-                                close(a->GetComponent(cell, comp), mine),
-                                fmt::format("{} component {} at element {}: VTK {}, ours {}",
-                                            v.name, comp, cell, a->GetComponent(cell, comp), mine));
+                            const double theirs = a->GetComponent(cell, first + comp);
+                            bad.check(close(theirs, mine),
+                                      fmt::format("{} component {} at element {}: VTK {}, ours {}",
+                                                  v.name, comp, cell, theirs, mine));
                             ++compared;
                         }
                     }
@@ -312,7 +363,7 @@ class Samples : public ::testing::TestWithParam<Sample> {};
 
 TEST_P(Samples, DecodeLikeVtk) {
     if (!fs::exists(kSamples)) {
-        GTEST_SKIP() << "the samples folder " << kSamples << " is absent";
+        GRANARY_SKIP_UNLESS_REQUIRED("the samples folder " + kSamples.string() + " is absent");
     }
     const auto path = kSamples / GetParam().path;
     const auto vtk_case = GetParam().vtk_needs_clean_case ? vtk_readable_copy(path) : fs::path{};

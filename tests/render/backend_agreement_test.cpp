@@ -6,35 +6,26 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <cctype>
 #include <cstdio>
 #include <memory>
 #include <string>
 
+#include "backends/opengl/no_context_error.h"
 #include "backends/registry.h"
 #include "core/error.h"
 #include "tests/render/agreement_scenes.h"
 #include "tests/support/scratch.h"
+#include "tests/support/skip_policy.h"
 
 namespace granary::testing {
 namespace {
 
-std::string lower(std::string s) {
-    std::transform(s.begin(), s.end(), s.begin(),
-                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    return s;
-}
-
-// The registry's "backend 'opengl' is not available: …" when it is compiled out.
-bool not_compiled_in(const std::string& message) {
-    return lower(message).find("not available") != std::string::npos;
-}
-
-// A backend that cannot make a context says so ("no OpenGL context …", "EGL … context …").
-bool no_context(const std::string& message) {
-    const std::string m = lower(message);
-    return m.find("context") != std::string::npos &&
-           (m.find("opengl") != std::string::npos || m.find("egl") != std::string::npos);
+// Whether the opengl backend was compiled in, as the backend table says.
+bool opengl_compiled_in() {
+    const auto table = render::backend_table();
+    return std::any_of(table.begin(), table.end(), [](const render::BackendEntry& e) {
+        return e.name == "opengl" && e.compiled_in;
+    });
 }
 
 void record(const AgreementReport& r) {
@@ -54,31 +45,22 @@ void record(const AgreementReport& r) {
 
 class BackendAgreement : public ::testing::TestWithParam<std::string> {
   protected:
-    // The whole test: GTEST_SKIP returns from here, which ends the test.
+    // The whole test: a skip returns from here, which ends the test. Only a backend compiled
+    // out or a machine without an OpenGL 4.5 context skips (and fails under
+    // GRANARY_REQUIRE_ALL=1); any other error of the backend fails the test.
     void check(const std::string& mode, AgreementLevel level) {
+        if (!opengl_compiled_in()) {
+            GRANARY_SKIP_UNLESS_REQUIRED("the opengl backend is not compiled in");
+        }
         std::unique_ptr<render::Renderer> gl;
         try {
             gl = render::create_renderer("opengl");
-        } catch (const Error& e) {
-            const bool absent =
-                dynamic_cast<const ValueError*>(&e) != nullptr && not_compiled_in(e.what());
-            if (!absent && !no_context(e.what())) {
-                throw;
-            }
-            GTEST_SKIP() << e.what();
+        } catch (const render::NoOpenGLContextError& e) {
+            GRANARY_SKIP_UNLESS_REQUIRED(e.what());
         }
         const AgreementScene scene = agreement_scene(GetParam());
-        render::Framebuffer got;
-        try {
-            gl->set_scene(scene.scene);
-            got = render_agreement_scene(*gl, scene, mode);
-        } catch (const Error& e) {
-            // A backend may make its context lazily, on the first scene or render.
-            if (!no_context(e.what())) {
-                throw;
-            }
-            GTEST_SKIP() << e.what();
-        }
+        gl->set_scene(scene.scene);
+        const render::Framebuffer got = render_agreement_scene(*gl, scene, mode);
         auto embree = render::create_renderer("embree");
         embree->set_scene(scene.scene);
         const render::Framebuffer reference = render_agreement_scene(*embree, scene, "");

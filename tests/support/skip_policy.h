@@ -20,8 +20,8 @@ inline bool every_test_required() {
 
 }  // namespace granary::testing
 
-/// Skips the running test for `reason` (a string), or fails it for the same reason when
-/// GRANARY_REQUIRE_ALL=1. Like GTEST_SKIP it returns from the calling function (SetUp or the
+/// Skips the running test for `reason` (text gtest can stream), or fails it for the same reason
+/// when GRANARY_REQUIRE_ALL=1. Like GTEST_SKIP it returns from the calling function (SetUp or the
 /// test body), so it may only be used where GTEST_SKIP may.
 #define GRANARY_SKIP_UNLESS_REQUIRED(reason)                                                     \
     do {                                                                                         \

@@ -24,6 +24,17 @@ check() {  # check <name> <expected exit> <text expected in output> -- command..
     fi
 }
 
+# A check this machine cannot run (no OpenGL context): a skip, or under GRANARY_REQUIRE_ALL=1 (CI)
+# a failure, as tests/support/skip_policy.h rules for the gtests.
+skip() {  # skip <name> <reason>
+    if [[ "${GRANARY_REQUIRE_ALL:-}" == 1 ]]; then
+        failed=$((failed + 1))
+        printf 'FAIL %s: GRANARY_REQUIRE_ALL=1 forbids skipping, and it would skip: %s\n' "$1" "$2"
+    else
+        echo "SKIP $1: $2"
+    fi
+}
+
 expect() {  # expect <name> <condition...>
     local name=$1
     shift
@@ -156,13 +167,14 @@ check render-bad-output 2 "write .png or .exr" -- "$granary" render conv.granary
 # 160 × 120 the thin belts cover so few pixels that the handful on shared triangle edges, which
 # the two may give to either triangle, exceed the 0.5 % allowed). A bad mode is a usage error
 # naming the valid ones. Skipped where the backend is compiled out or no headless OpenGL context
-# can be made (a tiny probe render says which). Processes holding Mesa run without the leak
-# check under the sanitizers (see granary_add_test's LOADS_MESA in tests/CMakeLists.txt).
+# can be made (a tiny probe render says which; under GRANARY_REQUIRE_ALL=1 a failure). Processes
+# holding Mesa run without the leak check under the sanitizers (see granary_add_test's LOADS_MESA
+# in tests/CMakeLists.txt).
 with_mesa() { ASAN_OPTIONS="${ASAN_OPTIONS:-}${ASAN_OPTIONS:+:}detect_leaks=0" "$@"; }
 probe=$(with_mesa "$granary" render conv.granary --step 2 --width 8 --height 8 --backend opengl \
     -o gl-probe.png 2>&1)
 if [[ $? -ne 0 && ("$probe" == *"is not available"* || "$probe" == *"no headless OpenGL"*) ]]; then
-    echo "SKIP render-opengl: $probe"
+    skip render-opengl "$probe"
 else
     check render-opengl-exr 0 "1 frame of 320×240 (opengl" -- with_mesa "$granary" render \
         conv.granary --step 2 --width 320 --height 240 --backend opengl --mode exact -o gl.exr \

@@ -79,8 +79,26 @@ TEST(RunWriter, ShuffleReordersEveryStepButKeepsEveryId) {
     EXPECT_NE(orders[0], orders[1]);
     EXPECT_NE(orders[1], orders[2]);
     EXPECT_FALSE(std::is_sorted(orders[0].begin(), orders[0].end()));
-    // The order is a pure function of seed and step.
-    EXPECT_EQ(write_order(800, 1, o), write_order(800, 1, o));
+    // The file lists the particles in write_order's order.
+    const auto order = write_order(800, 1, o);
+    const auto truth = blender.particles(0.02).id;
+    for (std::size_t k = 0; k < order.size(); ++k) {
+        ASSERT_EQ(orders[1][k], truth[order[k]]) << "row " << k << " of step 1";
+    }
+}
+
+TEST(RunWriter, WriteOrderIsTheDocumentedSeededShuffle) {
+    // Generated runs are reproducible on every platform: the order is a Fisher–Yates shuffle
+    // (from the top) drawn from std::mt19937_64 seeded with mix_seed(seed, 1000 + step), j =
+    // floor(u·i) for u = (x >> 11)·2^-53. The values below were worked out apart from this code,
+    // by a Python MT19937-64 checked against the standard's 10000th output (9981545732273789042).
+    RunOptions o;
+    EXPECT_EQ(write_order(6, 3, o), (std::vector<std::size_t>{0, 1, 2, 3, 4, 5}));
+    o.shuffle = true;
+    EXPECT_EQ(write_order(10, 1, o), (std::vector<std::size_t>{9, 2, 7, 3, 8, 1, 0, 6, 4, 5}));
+    EXPECT_EQ(write_order(10, 2, o), (std::vector<std::size_t>{3, 0, 5, 4, 8, 1, 2, 9, 6, 7}));
+    o.seed = 2;
+    EXPECT_EQ(write_order(10, 1, o), (std::vector<std::size_t>{6, 1, 5, 2, 3, 0, 7, 4, 8, 9}));
 }
 
 TEST(RunWriter, IdsOffWritesFileOrderNumbers) {

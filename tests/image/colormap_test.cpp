@@ -66,6 +66,60 @@ TEST(ColorMap, PublishedAnchorValues) {
     EXPECT_FLOAT_EQ(c[255].z, 0.150232812f);
 }
 
+void expect_entry(const ColorMap& m, std::size_t i, const glm::vec3& published, float tolerance) {
+    const auto tab = m.table();
+    ASSERT_LT(i, tab.size());
+    for (int k = 0; k < 3; ++k) {
+        EXPECT_NEAR(tab[i][k], published[k], tolerance) << m.name() << " entry " << i << "." << k;
+    }
+}
+
+TEST(ColorMap, PublishedEntriesAcrossEachTable) {
+    // Entries 64, 128 and 192 as matplotlib publishes them (lib/matplotlib/_cm_listed.py), so
+    // that an entry wrong anywhere inside a table, not only at its ends, is caught.
+    constexpr float kListed = 1e-7f;  // the published six decimals, read into a float
+    const auto& v = ColorMap::named("viridis");
+    expect_entry(v, 64, {0.229739f, 0.322361f, 0.545706f}, kListed);
+    expect_entry(v, 128, {0.127568f, 0.566949f, 0.550556f}, kListed);
+    expect_entry(v, 192, {0.369214f, 0.788888f, 0.382914f}, kListed);
+    const auto& p = ColorMap::named("plasma");
+    expect_entry(p, 64, {0.494877f, 0.011990f, 0.657865f}, kListed);
+    expect_entry(p, 128, {0.798216f, 0.280197f, 0.469538f}, kListed);
+    expect_entry(p, 192, {0.973416f, 0.585761f, 0.251540f}, kListed);
+    const auto& t = ColorMap::named("turbo");
+    expect_entry(t, 64, {0.15844f, 0.73551f, 0.92305f}, kListed);
+    expect_entry(t, 128, {0.64362f, 0.98999f, 0.23356f}, kListed);
+    expect_entry(t, 192, {0.98360f, 0.49291f, 0.12849f}, kListed);
+    // coolwarm is published as Moreland's control points every 1/32 (matplotlib's _cm.py);
+    // entry i is their linear interpolation at i / 255, worked out by hand: e.g. red at 128/255
+    // lies between (0.5, 0.865395197) and (0.53125, 0.897787179), 0.0627 of the way.
+    const auto& c = ColorMap::named("coolwarm");
+    expect_entry(c, 64, {0.55431187f, 0.690097011f, 0.995515548f}, 1e-6f);
+    expect_entry(c, 128, {0.867427635f, 0.8643766f, 0.862602462f}, 1e-6f);
+    expect_entry(c, 192, {0.956653211f, 0.598033823f, 0.477302292f}, 1e-6f);
+}
+
+TEST(ColorMap, BetweenEntriesIsTheHandComputedInterpolation) {
+    // A quarter of the way from viridis entry 127 (0.128729, 0.563265, 0.551229) to entry 128
+    // (0.127568, 0.566949, 0.550556), and from plasma entry 40 (0.35015, 0.004382, 0.646298) to
+    // 41 (0.356359, 0.003798, 0.64781); linear values by the sRGB decoding ((c + 0.055) /
+    // 1.055)^2.4, or c / 12.92 at and below 0.04045 (plasma's green).
+    const auto& v = ColorMap::named("viridis");
+    const float tv = 127.25f / 255.0f;
+    const glm::vec3 v_srgb(0.12843875f, 0.564186f, 0.55106075f);
+    const glm::vec3 v_linear(0.0150166374f, 0.278333067f, 0.264382606f);
+    const auto& p = ColorMap::named("plasma");
+    const float tp = 40.25f / 255.0f;
+    const glm::vec3 p_srgb(0.35170225f, 0.004236f, 0.646676f);
+    const glm::vec3 p_linear(0.101498092f, 0.000327863777f, 0.375769901f);
+    for (int k = 0; k < 3; ++k) {
+        EXPECT_NEAR(v.sample_srgb(tv)[k], v_srgb[k], 1e-6f) << k;
+        EXPECT_NEAR(v.sample_linear(tv)[k], v_linear[k], 1e-6f) << k;
+        EXPECT_NEAR(p.sample_srgb(tp)[k], p_srgb[k], 1e-6f) << k;
+        EXPECT_NEAR(p.sample_linear(tp)[k], p_linear[k], 1e-6f) << k;
+    }
+}
+
 TEST(ColorMap, EndPointsAndMidPointsAreTheTable) {
     for (const auto& n : ColorMap::names()) {
         const auto& m = ColorMap::named(n);

@@ -362,15 +362,18 @@ ChunkReader::ChunkReader(std::filesystem::path path, const ChunkSeal& seal)
                 column_names_.end()) {
                 column_names_.push_back(e.key.name);
             }
-            column_steps_ = std::max(column_steps_, e.key.step + 1);
-            column_bricks_ = std::max(column_bricks_, e.key.index + 1);
+            column_steps_ = std::max(column_steps_, std::uint64_t{e.key.step} + 1);
+            column_bricks_ = std::max(column_bricks_, std::uint64_t{e.key.index} + 1);
         }
     }
     // Only as large as the blocks listed make it worth (a damaged directory naming brick 4e9
-    // falls back to the binary search).
-    const std::uint64_t cells =
-        std::uint64_t{column_names_.size()} * column_steps_ * column_bricks_;
-    if (cells > 0 && cells <= 4 * entries_.size()) {
+    // falls back to the binary search); 0 when the product would pass that, before it can wrap.
+    const std::uint64_t limit = 4 * std::uint64_t{entries_.size()};
+    std::uint64_t cells = column_names_.size();
+    for (const std::uint64_t extent : {column_steps_, column_bricks_}) {
+        cells = (extent != 0 && cells <= limit / extent) ? cells * extent : 0;
+    }
+    if (cells > 0) {
         column_table_.assign(cells, nullptr);
         for (const auto& e : entries_) {
             if (e.key.kind == BlockKind::column) {

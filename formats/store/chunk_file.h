@@ -168,8 +168,9 @@ class ChunkReader {
     // Column blocks by (name, step, brick), the lookups of every step load: a table instead of
     // a binary search with string comparisons.
     std::vector<std::string> column_names_;
-    std::uint32_t column_steps_ = 0;
-    std::uint32_t column_bricks_ = 0;
+    // 64-bit: a damaged directory may name step or brick 2^32 - 1, whose extent is 2^32.
+    std::uint64_t column_steps_ = 0;
+    std::uint64_t column_bricks_ = 0;
     std::vector<const BlockEntry*> column_table_;
 };
 

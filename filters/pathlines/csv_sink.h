@@ -1,6 +1,6 @@
 #pragma once
 // Pathlines as CSV for scripts: one row per particle per step, `id,step,time,x,y,z` and then
-// the attributes (vectors as name_0, name_1, name_2). Written to a temporary name and renamed
+// the attributes (vectors as name_0, name_1, name_2). Written to a temporary name and committed
 // when complete.
 
 #include <filesystem>

@@ -14,9 +14,9 @@
 
 namespace granary::ensight {
 
-/// An EnSight output file: staged beside its name and committed (fsynced, renamed) by close(),
-/// so a failure never leaves a partial file under the final name. Every failure throws IoError
-/// naming the file.
+/// An EnSight output file: staged beside its name and committed (on disk, under its name) by
+/// close(), so a failure never leaves a partial file under the final name. Every failure throws
+/// IoError naming the file.
 class OutputFile {
   public:
     explicit OutputFile(const std::filesystem::path& path);

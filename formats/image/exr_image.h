@@ -13,7 +13,7 @@
 
 namespace granary::image {
 
-/// Writes `fb` to `path` atomically (temporary beside it, then renamed); throws ValueError
+/// Writes `fb` to `path` atomically (temporary beside it, then committed); throws ValueError
 /// for an empty or inconsistent framebuffer, IoError if the file cannot be written.
 void write_exr(const std::string& path, const render::Framebuffer& fb);
 

@@ -10,7 +10,7 @@ namespace granary::image {
 
 /// The bytes of `path`; throws IoError naming the file and the OS error.
 std::string read_whole_file(const std::string& path);
-/// Writes `bytes` under a temporary name beside `path`, then renames it into place, so a
+/// Writes `bytes` under a temporary name beside `path`, then commits it in place, so a
 /// failed write never leaves a partial file under `path`; throws IoError.
 void write_file_atomically(const std::string& path, std::string_view bytes);
 /// Throws ValueError (naming `path`, the file it was for) unless `fb` has a size and arrays

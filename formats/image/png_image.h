@@ -11,7 +11,7 @@ namespace granary::image {
 
 /// Writes the colour of `fb` encoded with the sRGB transfer function, rounded to the nearest
 /// 8-bit code; with `with_alpha`, an alpha channel (linear, round(255 a)) too. Atomic (temporary
-/// beside `path`, then renamed). Throws ValueError for an empty or inconsistent framebuffer,
+/// beside `path`, then committed). Throws ValueError for an empty or inconsistent framebuffer,
 /// IoError if the file cannot be written.
 void write_png(const std::string& path, const render::Framebuffer& fb, bool with_alpha = false);
 

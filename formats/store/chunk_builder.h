@@ -34,7 +34,7 @@ struct BuiltChunk {
     std::vector<std::vector<PartInfo>> topology_parts;
 };
 
-/// Writes `steps` to `file` (temporary name, then renamed). `topology_here[i]`: step i's part
+/// Writes `steps` to `file` (temporary name, then committed). `topology_here[i]`: step i's part
 /// elements are stored (its topology differs from the previous step's). Throws ValueError for
 /// inconsistent input (duplicate IDs in a step, attribute sizes that do not match the count).
 BuiltChunk write_chunk(const std::filesystem::path& file, const ChunkLayout& layout,

@@ -1,7 +1,7 @@
 #pragma once
 // Assembles one .vtp from arrays whose sizes are known but whose bytes come from elsewhere
 // (spool files, memory, or generated on the fly): writes the XML header with each array's
-// offset into the raw appended block, then the arrays, into a staged file renamed into place.
+// offset into the raw appended block, then the arrays, into a staged file committed in place.
 // Shared by the streaming writer and the in-memory convenience functions.
 
 #include <cstdint>

@@ -63,7 +63,7 @@ class PolyDataStreamWriter {
     /// Records the dataset's time as field data "TimeValue", which ParaView shows as its time.
     void set_time(double time);
 
-    /// Finishes the file and renames it into place. Throws ValueError if the totals disagree
+    /// Finishes the file and commits it in place. Throws ValueError if the totals disagree
     /// (array lengths against the point count, line sizes against the points), IoError on I/O.
     void finish();
 

@@ -15,7 +15,7 @@ struct PvdEntry {
     std::filesystem::path file;
 };
 
-/// Writes the collection to `path` atomically (temporary + rename); throws ValueError for a
+/// Writes the collection to `path` atomically (a committed StagedFile); throws ValueError for a
 /// non-finite time or an empty file name, IoError on I/O.
 void write_pvd(const std::filesystem::path& path, const std::vector<PvdEntry>& entries);
 

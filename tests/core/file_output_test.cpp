@@ -22,7 +22,7 @@ namespace granary {
 namespace {
 
 fs::path fresh_folder(const std::string& name) {
-    const auto root =
+    auto root =
         fs::temp_directory_path() / ("granary-test-" + name + "-" + std::to_string(::getpid()));
     fs::remove_all(root);
     fs::create_directories(root);

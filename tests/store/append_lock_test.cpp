@@ -43,6 +43,7 @@ class Granary {
         std::vector<std::string> words = {GRANARY_CLI};
         words.insert(words.end(), args.begin(), args.end());
         std::vector<char*> argv;
+        argv.reserve(words.size() + 1);
         for (auto& w : words) {
             argv.push_back(w.data());
         }

@@ -19,7 +19,7 @@ struct GenerateRequest {
     bool json = false;
 };
 
-/// Builds the case and writes it into a staging folder renamed to `out_dir` when complete.
+/// Builds the case and writes it into a staging folder put in place as `out_dir` when complete.
 generate::RunSummary run_generate(const GenerateRequest& request);
 
 /// Prints `summary` for people, or as JSON.

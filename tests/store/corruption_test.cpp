@@ -348,6 +348,29 @@ TEST(StoreCorruption, ManifestsTheFuzzerFoundAreRefusedAsFormatErrors) {
     EXPECT_TRUE(verify_store(Store::open(sample.store)).intact());
 }
 
+// A chunk whose directory names step 2^32 - 1 (store_chunk_fuzzer found one): the reader's column
+// table once took that step's extent as 0 and wrote far past its end. Both blocks are found.
+TEST(StoreCorruption, AColumnAtTheLastStepNumberIsFoundWithoutOverflow) {
+    const auto path = testing::scratch_path("last-step") / "chunk.gch";
+    fs::create_directories(path.parent_path());
+    const std::vector<float> a{1.0f, 2.0f};
+    const std::vector<float> b{3.0f, 4.0f};
+    const BlockKey first{BlockKind::column, 0, 0, "radius"};
+    const BlockKey last{BlockKind::column, ~std::uint32_t{0}, ~std::uint32_t{0}, "radius"};
+    ChunkWriter writer(path);
+    writer.add_values(first, ValueType::float32, 1, std::span<const float>(a), Codec::raw);
+    writer.add_values(last, ValueType::float32, 1, std::span<const float>(b), Codec::raw);
+    const ChunkReader reader(path, writer.finish());
+    for (const auto& [key, values] : {std::pair{first, a}, std::pair{last, b}}) {
+        const auto* entry = reader.find(key);
+        ASSERT_NE(entry, nullptr) << key.step;
+        std::vector<float> out(values.size());
+        reader.read(*entry, std::as_writable_bytes(std::span(out)));
+        EXPECT_EQ(out, values) << key.step;
+    }
+    EXPECT_EQ(reader.find(BlockKey{BlockKind::column, 1, 0, "radius"}), nullptr);
+}
+
 // A name that is not UTF-8 (an EnSight variable named in Latin-1) cannot go into the manifest:
 // a ValueError that says so, not the JSON library's exception.
 TEST(StoreCorruption, ANameThatIsNotUtf8IsAValueErrorWhenTheManifestIsWritten) {

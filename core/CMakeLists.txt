@@ -5,6 +5,7 @@ add_library(granary_core
     durable_io.cpp
     staged_file.cpp
     staged_directory.cpp
+    staging_registry.cpp
     stale_staging.cpp
     file_lock.cpp
     edit_distance.cpp

@@ -92,29 +92,24 @@ void sync_folder(const fs::path& folder) {
     }
 }
 
-void sync_tree(const fs::path& root) {
-    std::error_code ec;
-    for (fs::recursive_directory_iterator it(root, ec), end; !ec && it != end; it.increment(ec)) {
-        if (it->is_directory(ec)) {
-            sync_folder(it->path());
-        } else if (it->is_regular_file(ec)) {
-            const SyncHandle file(it->path(), O_RDONLY);
-            sync_file(file.fd(), it->path());
-        }
+void sync_filesystem_of(const fs::path& root) {
+    const SyncHandle dir(root, O_RDONLY | O_DIRECTORY);
+    if (::syncfs(dir.fd()) != 0) {
+        throw IoError(fmt::format("cannot flush '{}' to disk: {}", root.string(), os_error()));
     }
-    if (ec) {
-        throw IoError(fmt::format("cannot list '{}' to flush it: {}", root.string(), ec.message()));
-    }
-    sync_folder(root);
 }
 
-void rename_durably(const fs::path& from, const fs::path& to) {
+void rename_file(const fs::path& from, const fs::path& to) {
     std::error_code ec;
     fs::rename(from, to, ec);
     if (ec) {
         throw IoError(fmt::format("cannot rename '{}' to '{}': {}", from.string(), to.string(),
                                   ec.message()));
     }
+}
+
+void rename_durably(const fs::path& from, const fs::path& to) {
+    rename_file(from, to);
     // The new name is on disk only once its folder is: until then a crash may undo the rename.
     sync_folder(folder_of(to));
     if (folder_of(from) != folder_of(to)) {

@@ -19,10 +19,13 @@ void write_all_at(int fd, const void* data, std::size_t bytes, std::uint64_t off
 void sync_file(int fd, const std::filesystem::path& path);
 /// fsync of a folder, so that the names created, renamed or removed in it are on disk.
 void sync_folder(const std::filesystem::path& folder);
-/// fsync of every file and folder under `root`, and `root` itself.
-void sync_tree(const std::filesystem::path& root);
-/// Renames `from` to `to` (replacing a file there), then fsyncs the folder holding `to` (and
-/// the one that held `from`, if another).
+/// syncfs of the filesystem holding `root`: every file and folder under `root` is on disk when
+/// this returns. One flush for them all: an fsync per file costs a flush each (several ms).
+void sync_filesystem_of(const std::filesystem::path& root);
+/// Renames `from` to `to` (replacing a file there), without flushing anything.
+void rename_file(const std::filesystem::path& from, const std::filesystem::path& to);
+/// Renames `from` to `to`, then fsyncs the folder holding `to` (and the one that held `from`,
+/// if another), so that the new name survives a crash.
 void rename_durably(const std::filesystem::path& from, const std::filesystem::path& to);
 
 }  // namespace granary::durable

@@ -5,6 +5,7 @@
 
 #include "core/durable_io.h"
 #include "core/error.h"
+#include "core/staging_registry.h"
 #include "core/stale_staging.h"
 
 namespace fs = std::filesystem;
@@ -48,9 +49,11 @@ StagedDirectory::StagedDirectory(fs::path target, bool replace)
         throw IoError(fmt::format("cannot create staging folder '{}': {}", staging_.string(),
                                   ec ? ec.message() : "already exists"));
     }
+    staging::register_folder(staging_);
 }
 
 StagedDirectory::~StagedDirectory() {
+    staging::forget_folder(staging_);
     if (!committed_) {
         std::error_code ec;
         fs::remove_all(staging_, ec);
@@ -59,7 +62,7 @@ StagedDirectory::~StagedDirectory() {
 
 void StagedDirectory::commit() {
     // Every file's data and every name inside on disk before the folder gets its final name.
-    durable::sync_tree(staging_);
+    durable::sync_filesystem_of(staging_);
     fs::path old;
     if (fs::exists(target_)) {
         if (!replace_) {
@@ -71,6 +74,7 @@ void StagedDirectory::commit() {
     }
     durable::rename_durably(staging_, target_);
     committed_ = true;
+    staging::forget_folder(staging_);
     if (!old.empty()) {
         std::error_code ec;
         fs::remove_all(old, ec);

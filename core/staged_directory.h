@@ -21,8 +21,9 @@ class StagedDirectory {
     /// The folder to write into.
     [[nodiscard]] const std::filesystem::path& path() const { return staging_; }
     [[nodiscard]] const std::filesystem::path& target() const { return target_; }
-    /// fsyncs every file and folder written, then renames the staging folder to the target
-    /// name (moving an old one aside first if allowed) and fsyncs the folder holding it.
+    /// Flushes every file and folder written to disk (one syncfs), then renames the staging
+    /// folder to the target name (moving an old one aside first if allowed) and fsyncs the
+    /// folder holding it. StagedFiles committed inside it meanwhile were only renamed.
     void commit();
 
   private:

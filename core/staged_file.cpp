@@ -11,6 +11,7 @@
 
 #include "core/durable_io.h"
 #include "core/error.h"
+#include "core/staging_registry.h"
 
 namespace fs = std::filesystem;
 
@@ -138,10 +139,16 @@ void StagedFile::close() {
 void StagedFile::commit() {
     require_open();
     flush_buffer();
-    // On disk before the rename, so a crash never leaves the final name with missing data.
-    durable::sync_file(fd_, path_);
-    close();
-    durable::rename_durably(path_, target_);
+    if (staging::inside_registered_folder(target_)) {
+        // Invisible until its staging folder is committed, which flushes it with the rest.
+        close();
+        durable::rename_file(path_, target_);
+    } else {
+        // On disk before the rename, so a crash never leaves the final name with missing data.
+        durable::sync_file(fd_, path_);
+        close();
+        durable::rename_durably(path_, target_);
+    }
     owns_path_ = false;
 }
 

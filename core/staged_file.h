@@ -35,7 +35,8 @@ class StagedFile {
     /// IoError if the data did not reach the file.
     void close();
     /// Flushes, fsyncs, closes, renames the file to the target name (replacing what is there)
-    /// and fsyncs the folder: when this returns the target is on disk.
+    /// and fsyncs the folder: when this returns the target is on disk. Inside a folder that a
+    /// StagedDirectory is filling, only renames: that folder's commit flushes it.
     void commit();
     /// Closes and removes the file now, ignoring errors (its data is no longer wanted).
     void discard();

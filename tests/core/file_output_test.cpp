@@ -14,6 +14,7 @@
 #include "core/file_lock.h"
 #include "core/staged_directory.h"
 #include "core/staged_file.h"
+#include "core/staging_registry.h"
 #include "core/stale_staging.h"
 
 namespace fs = std::filesystem;
@@ -110,6 +111,26 @@ TEST(StagedFile, ErrorsNameThePathAndTheOsError) {
         EXPECT_NE(what.find("cannot rename"), std::string::npos) << what;
         EXPECT_NE(what.find((root / "taken").string()), std::string::npos) << what;
     }
+}
+
+TEST(StagedDirectory, FilesCommittedInsideItAppearWithItAndAreKnownToBeInside) {
+    const auto root = fresh_folder("staged-inside");
+    const auto target = root / "run";
+    {
+        StagedDirectory out(target, false);
+        // Relative spellings name the same folder.
+        EXPECT_TRUE(staging::inside_registered_folder(out.path() / "sub" / ".." / "a.bin"));
+        EXPECT_FALSE(staging::inside_registered_folder(out.path()));
+        EXPECT_FALSE(staging::inside_registered_folder(root / "a.bin"));
+        StagedFile file(out.path() / "a.bin", "tmp", 8);
+        file.write("inside");
+        file.commit();
+        EXPECT_EQ(text_of(out.path() / "a.bin"), "inside");
+        out.commit();
+        EXPECT_FALSE(staging::inside_registered_folder(out.path() / "b.bin"));
+    }
+    EXPECT_EQ(text_of(target / "a.bin"), "inside");
+    EXPECT_EQ(names_in(target), std::vector<std::string>{"a.bin"});
 }
 
 TEST(StagingName, ReadsTargetTagAndPid) {

@@ -145,7 +145,7 @@ void expect_valid_with_steps(const fs::path& store, std::size_t steps, const std
     EXPECT_EQ(Store::open(store).step_count(), steps) << label;
 }
 
-TEST(AppendLock, ASecondWriterFailsAtOnceWhileTheLockIsHeld) {
+TEST(AppendLock, OtherWritersFailAtOnceWhileTheLockIsHeld) {
     const auto s = make_base(2000);
     {
         const auto held = FileLock::acquire(s.store / kLockName, false);
@@ -162,6 +162,16 @@ TEST(AppendLock, ASecondWriterFailsAtOnceWhileTheLockIsHeld) {
         EXPECT_NE(out.find("--wait"), std::string::npos) << out;
         // Untouched: the refused append wrote nothing.
         expect_valid_with_steps(s.store, kFirstSteps, "after the refused append");
+        // Nor may a --force conversion replace the store under its writer.
+        EXPECT_EQ(run({"convert", s.full_case.string(), s.store.string(), "--force", "--quiet"},
+                      "replace.log", &out),
+                  1)
+            << out;
+        EXPECT_NE(out.find("is being written by another process (pid " +
+                           std::to_string(::getpid()) + ")"),
+                  std::string::npos)
+            << out;
+        expect_valid_with_steps(s.store, kFirstSteps, "after the refused replacement");
     }
     std::string out;
     EXPECT_EQ(run(append_args(s.full_case, s.store), "append.log", &out), 0) << out;

@@ -23,7 +23,7 @@ endfunction()
 
 # Helpers shared by tests: an independent EnSight byte reader and kinematic checks.
 add_library(granary_test_support STATIC formats/byte_reader.cpp generate/kinematics_checks.cpp
-    support/scratch.cpp)
+    support/scratch.cpp support/child_process.cpp)
 target_include_directories(granary_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(granary_test_support PUBLIC granary_generate GTest::gtest)
 granary_target_warnings(granary_test_support)

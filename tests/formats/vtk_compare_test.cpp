@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "formats/ensight/ensight_run.h"
+#include "tests/support/mismatches.h"
 #include "tests/support/skip_policy.h"
 #include "tools/generate/dem_case.h"
 #include "tools/generate/run_writer.h"
@@ -39,29 +40,11 @@ namespace granary::ensight {
 namespace {
 
 const fs::path kSamples = GRANARY_SAMPLES_DIR;
+using testing::Mismatches;
 
 bool close(double a, double b) {
     return std::abs(a - b) <= 1e-5 * (1.0 + std::abs(b));
 }
-
-// Reports the first few mismatches of a comparison in full and counts the rest, so that one
-// wrong array does not bury the log under a million lines.
-class Mismatches {
-  public:
-    explicit Mismatches(std::string where) : where_(std::move(where)) {}
-    ~Mismatches() { EXPECT_EQ(count_, 0u) << where_ << ": " << count_ << " mismatches"; }
-    Mismatches(const Mismatches&) = delete;
-    Mismatches& operator=(const Mismatches&) = delete;
-    void check(bool ok, const std::string& what) {
-        if (!ok && count_++ < 5) {
-            ADD_FAILURE() << where_ << ": " << what;
-        }
-    }
-
-  private:
-    std::string where_;
-    std::size_t count_ = 0;
-};
 
 // VTK stores a symmetric tensor as xx yy zz xy yz xz; EnSight (and Granary) as
 // 11 22 33 12 13 23 (ensight-format.md §7.2), so VTK's components 4 and 5 are our 5 and 4.

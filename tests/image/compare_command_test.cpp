@@ -11,6 +11,7 @@
 
 #include "backends/framebuffer.h"
 #include "formats/image/exr_image.h"
+#include "tests/support/child_process.h"
 #include "tests/support/scratch.h"
 
 namespace granary::image {
@@ -18,27 +19,9 @@ namespace {
 
 using render::Framebuffer;
 
-struct Run {
-    int rc = -1;
-    std::string output;
-};
-
-Run granary(const std::string& args, bool with_stderr = true) {
-    const std::string command =
-        std::string(GRANARY_BINARY) + " " + args + (with_stderr ? " 2>&1" : " 2>/dev/null");
-    Run r;
-    FILE* pipe = popen(command.c_str(), "r");
-    if (pipe == nullptr) {
-        return r;
-    }
-    std::array<char, 4096> buffer{};
-    std::size_t n = 0;
-    while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) {
-        r.output.append(buffer.data(), n);
-    }
-    const int status = pclose(pipe);
-    r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
+testing::CommandRun granary(const std::string& args, bool with_stderr = true) {
+    return testing::run_command(std::string(GRANARY_BINARY) + " " + args +
+                                (with_stderr ? " 2>&1" : " 2>/dev/null"));
 }
 
 // 40 × 25 pixels, all covered by object 1 with id = index; mid grey; scene diagonal 2.

@@ -18,7 +18,7 @@ granary_add_test(colorbar_test LABELS unit
     LIBS granary_render)
 # The compare command, run as a user would.
 granary_add_test(compare_command_test LABELS "unit;cli"
-    SOURCES image/compare_command_test.cpp support/scratch.cpp
+    SOURCES image/compare_command_test.cpp support/scratch.cpp support/child_process.cpp
     LIBS granary_image nlohmann_json::nlohmann_json)
 add_dependencies(compare_command_test granary)
 target_compile_definitions(compare_command_test PRIVATE GRANARY_BINARY="$<TARGET_FILE:granary>")

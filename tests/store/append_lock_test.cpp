@@ -3,16 +3,14 @@
 // message or, with --wait, waits; either way the store ends valid with exactly the steps
 // expected. An append also removes the staging that dead writers left and keeps what a live
 // process is writing.
-#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -24,9 +22,8 @@
 #include "core/file_lock.h"
 #include "formats/store/store_reader.h"
 #include "formats/store/store_writer.h"
+#include "tests/support/child_process.h"
 #include "tests/support/scratch.h"
-
-extern char** environ;
 
 namespace granary::store {
 namespace {
@@ -39,27 +36,8 @@ constexpr int kFirstSteps = 4;  // the steps of the store that --append extends
 // The granary binary running with `args`, stdout and stderr to `log`.
 class Granary {
   public:
-    Granary(const std::vector<std::string>& args, fs::path log) : log_(std::move(log)) {
-        std::vector<std::string> words = {GRANARY_CLI};
-        words.insert(words.end(), args.begin(), args.end());
-        std::vector<char*> argv;
-        argv.reserve(words.size() + 1);
-        for (auto& w : words) {
-            argv.push_back(w.data());
-        }
-        argv.push_back(nullptr);
-        posix_spawn_file_actions_t actions;
-        posix_spawn_file_actions_init(&actions);
-        posix_spawn_file_actions_addopen(&actions, 1, log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                         0644);
-        posix_spawn_file_actions_adddup2(&actions, 1, 2);
-        const int rc = ::posix_spawn(&pid_, GRANARY_CLI, &actions, nullptr, argv.data(), environ);
-        posix_spawn_file_actions_destroy(&actions);
-        if (rc != 0) {
-            ADD_FAILURE() << "cannot start " << GRANARY_CLI << ": " << std::strerror(rc);
-            pid_ = -1;
-        }
-    }
+    Granary(const std::vector<std::string>& args, fs::path log)
+        : log_(std::move(log)), pid_(testing::spawn_logged(GRANARY_CLI, args, log_)) {}
     Granary(const Granary&) = delete;
     Granary& operator=(const Granary&) = delete;
     ~Granary() {

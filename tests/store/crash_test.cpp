@@ -3,10 +3,8 @@
 // folder is left) or whole; an appended store keeps every step it lists intact, holds between
 // the old and the new step count, and a second --append completes it to exactly what a fresh
 // conversion holds.
-#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -27,9 +25,8 @@
 #include "core/error.h"
 #include "formats/store/store_reader.h"
 #include "formats/store/store_verify.h"
+#include "tests/support/child_process.h"
 #include "tests/support/scratch.h"
-
-extern char** environ;
 
 namespace granary::store {
 namespace {
@@ -51,24 +48,9 @@ struct Ended {
 // SIGKILL after that long (to the child alone, by its pid).
 Ended run_granary(const std::vector<std::string>& args, const fs::path& log,
                   std::optional<std::chrono::microseconds> kill_after = std::nullopt) {
-    std::vector<std::string> words = {GRANARY_CLI};
-    words.insert(words.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    argv.reserve(words.size() + 1);
-    for (auto& w : words) {
-        argv.push_back(w.data());
-    }
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&actions, 1, 2);
-    pid_t pid = 0;
     const auto start = Clock::now();
-    const int rc = ::posix_spawn(&pid, GRANARY_CLI, &actions, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    if (rc != 0) {
-        ADD_FAILURE() << "cannot start " << GRANARY_CLI << ": " << std::strerror(rc);
+    const pid_t pid = testing::spawn_logged(GRANARY_CLI, args, log);
+    if (pid < 0) {
         return {};
     }
     if (kill_after) {

@@ -29,6 +29,8 @@
 #include <utility>
 #include <vector>
 
+#include "tests/support/child_process.h"
+#include "tests/support/mismatches.h"
 #include "tests/support/scratch.h"
 #include "tools/generate/dem_case.h"
 
@@ -36,6 +38,7 @@ namespace granary {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::Mismatches;
 
 // The run every test reads: a conveyor, whose particles are born and leave during the run and
 // all move at belt speed or faster, so that a sample given the wrong step lies centimetres off.
@@ -43,26 +46,8 @@ constexpr const char* kCase = "conveyor";
 constexpr int kParticles = 3000;
 constexpr int kSteps = 10;
 
-struct Run {
-    int rc = -1;
-    std::string output;
-};
-
-Run granary(const std::string& args) {
-    const std::string command = std::string(GRANARY_CLI) + " " + args + " 2>&1";
-    Run r;
-    FILE* pipe = popen(command.c_str(), "r");
-    if (pipe == nullptr) {
-        return r;
-    }
-    std::array<char, 4096> buffer{};
-    std::size_t n = 0;
-    while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) {
-        r.output.append(buffer.data(), n);
-    }
-    const int status = pclose(pipe);
-    r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
+testing::CommandRun granary(const std::string& args) {
+    return testing::run_command(std::string(GRANARY_CLI) + " " + args + " 2>&1");
 }
 
 std::string joined(const std::vector<std::string>& words) {
@@ -134,24 +119,6 @@ std::map<std::pair<std::uint64_t, std::size_t>, Sample> truth(std::size_t first,
 bool near(double got, double want) {
     return std::abs(got - want) <= 1e-6 * std::max(1.0, std::abs(want));
 }
-
-// Reports the first few wrong samples in full and counts the rest.
-class Mismatches {
-  public:
-    explicit Mismatches(std::string where) : where_(std::move(where)) {}
-    ~Mismatches() { EXPECT_EQ(count_, 0u) << where_ << ": " << count_ << " wrong samples"; }
-    Mismatches(const Mismatches&) = delete;
-    Mismatches& operator=(const Mismatches&) = delete;
-    void check(bool ok, const std::string& what) {
-        if (!ok && count_++ < 5) {
-            ADD_FAILURE() << where_ << ": " << what;
-        }
-    }
-
-  private:
-    std::string where_;
-    std::size_t count_ = 0;
-};
 
 std::string describe(const Sample& s) {
     std::ostringstream o;

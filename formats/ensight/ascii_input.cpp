@@ -91,14 +91,7 @@ bool blank_tokens(std::string_view text, std::array<std::string_view, N>& out, s
 }
 
 bool fixed_xyz(std::string_view rest, std::span<float, 3> xyz) {
-    for (std::size_t k = 0; k < 3; ++k) {
-        const auto v = parse_float(k * 12 < rest.size() ? rest.substr(k * 12, 12) : "");
-        if (!v) {
-            return false;
-        }
-        xyz[k] = *v;
-    }
-    return true;
+    return parse_float_fields(rest, 12, xyz);
 }
 
 bool free_xyz(std::string_view rest, std::span<float, 3> xyz) {

@@ -2,6 +2,7 @@
 
 #include <fast_float/fast_float.h>
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <limits>
@@ -113,6 +114,62 @@ std::optional<float> parse_float(std::string_view field) {
     float v = 0.0f;
     return parse_float_field(field.data(), field.data() + field.size(), v) ? std::optional(v)
                                                                            : std::nullopt;
+}
+
+bool parse_float_fields(std::string_view text, std::size_t width, std::span<float> out) {
+    for (std::size_t k = 0; k < out.size(); ++k) {
+        const std::size_t at = std::min(k * width, text.size());
+        const std::size_t end = std::min(at + width, text.size());
+        if (!parse_real(text.data() + at, text.data() + end, out[k])) {
+            return false;
+        }
+    }
+    return true;
+}
+
+namespace {
+
+// Blank-separated reals: how many, the first `out.size()` stored; nullopt at a non-number.
+std::optional<std::size_t> parse_blank_separated(std::string_view text, std::span<float> out) {
+    std::size_t n = 0;
+    std::size_t i = 0;
+    while (i < text.size()) {
+        while (i < text.size() && is_blank(text[i])) {
+            ++i;
+        }
+        if (i == text.size()) {
+            break;
+        }
+        const std::size_t start = i;
+        while (i < text.size() && !is_blank(text[i])) {
+            ++i;
+        }
+        float dummy = 0.0f;
+        if (!parse_real(text.data() + start, text.data() + i, n < out.size() ? out[n] : dummy)) {
+            return std::nullopt;
+        }
+        ++n;
+    }
+    return n;
+}
+
+}  // namespace
+
+std::optional<std::size_t> parse_float_line(std::string_view text, std::size_t width,
+                                            std::span<float> out) {
+    if (width > 0 && text.size() % width == 0) {
+        const std::size_t k = text.size() / width;
+        bool ok = true;
+        const char* p = text.data();
+        for (std::size_t i = 0; i < k && ok; ++i, p += width) {
+            float dummy = 0.0f;
+            ok = parse_real(p, p + width, i < out.size() ? out[i] : dummy);
+        }
+        if (ok) {
+            return k;
+        }
+    }
+    return parse_blank_separated(text, out);
 }
 
 std::optional<double> parse_double(std::string_view field) {

@@ -8,8 +8,10 @@
 // Refused: an empty field, a dangling exponent (1.5e, 1.5-), doubled signs (--1, +-1) and
 // anything else that is not entirely one number.
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string_view>
 
 namespace granary::ensight {
@@ -23,6 +25,15 @@ bool parse_int_field(const char* b, const char* e, std::int64_t& v);
 bool parse_int32_field(const char* b, const char* e, std::int32_t& v);
 
 std::optional<float> parse_float(std::string_view field);
+/// `out.size()` reals in consecutive `width`-column fields of `text` (the last may be cut short
+/// by the line's end); false when one is not a number. One call per line, not per value: the
+/// field parser stays inlined in the loop.
+bool parse_float_fields(std::string_view text, std::size_t width, std::span<float> out);
+/// The reals on one line: `width`-column fields when the line is exactly such fields, else
+/// blank-separated numbers. Stores the first `out.size()` values and returns how many the line
+/// holds; nullopt when something on it is not a number.
+std::optional<std::size_t> parse_float_line(std::string_view text, std::size_t width,
+                                            std::span<float> out);
 std::optional<double> parse_double(std::string_view field);
 std::optional<std::int64_t> parse_int(std::string_view field);
 std::optional<std::int32_t> parse_int32(std::string_view field);

@@ -88,45 +88,6 @@ bool parse_int_text(std::string_view s, std::int32_t& v) {
     return parse_int32_field(s.data(), s.data() + s.size(), v);
 }
 
-/// Parses one line of numbers: 12-column fields when the line is exactly such fields, else
-/// blank-separated numbers. Stores the first `out.size()` values and returns how many the line
-/// holds; nullopt when something on it is not a number.
-std::optional<std::size_t> parse_value_line(std::string_view body, std::span<float> out) {
-    if (body.size() % kField == 0) {
-        const std::size_t k = body.size() / kField;
-        const char* p = body.data();
-        bool ok = true;
-        for (std::size_t i = 0; i < k && ok; ++i, p += kField) {
-            float dummy = 0.0f;
-            ok = parse_float_field(p, p + kField, i < out.size() ? out[i] : dummy);
-        }
-        if (ok) {
-            return k;
-        }
-    }
-    std::size_t n = 0;
-    std::size_t i = 0;
-    while (i < body.size()) {
-        while (i < body.size() && is_blank(body[i])) {
-            ++i;
-        }
-        if (i == body.size()) {
-            break;
-        }
-        const std::size_t start = i;
-        while (i < body.size() && !is_blank(body[i])) {
-            ++i;
-        }
-        float dummy = 0.0f;
-        if (!parse_float_field(body.data() + start, body.data() + i,
-                               n < out.size() ? out[n] : dummy)) {
-            return std::nullopt;
-        }
-        ++n;
-    }
-    return n;
-}
-
 // ---------------------------------------------------------------------------------------------
 // Byte order of arrays that no count announces
 
@@ -452,7 +413,7 @@ class Cursor {
             if (body.empty()) {
                 continue;
             }
-            const auto k = parse_value_line(body, out.subspan(n));
+            const auto k = parse_float_line(body, kField, out.subspan(n));
             if (!k) {
                 in.fail(fmt::format("expected {} value{} of {}, found {} and then '{}'", out.size(),
                                     plural(out.size()), what, n, shorten(trim(body))));

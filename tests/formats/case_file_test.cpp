@@ -23,18 +23,6 @@ namespace {
 
 const fs::path kSamples = GRANARY_SAMPLES_DIR;
 
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-constexpr bool kSanitized = true;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
-#endif
-#else
-constexpr bool kSanitized = false;
-#endif
-
 #define REQUIRE_SAMPLES()                                                                     \
     do {                                                                                      \
         if (!fs::is_directory(kSamples)) {                                                    \
@@ -937,29 +925,48 @@ TEST(CaseFileErrors, MissingNumberFileIsNamed) {
 
 // ---------------------------------------------------------------------------------------------
 
-TEST(CaseFilePerformance, HundredThousandTimeValues) {
-    constexpr int kSteps = 100'000;
+// A case file of `steps` steps, with filename numbers and time values on their own lines.
+std::string case_with_steps(int steps) {
     std::string text =
         "FORMAT\ntype: ensight gold\nGEOMETRY\nmodel: m.geo\nmeasured: 1 p.******\n"
         "TIME\ntime set: 1\n";
-    text += fmt::format("number of steps: {}\nfilename numbers:", kSteps);
-    for (int i = 0; i < kSteps; ++i) {
+    text += fmt::format("number of steps: {}\nfilename numbers:", steps);
+    for (int i = 0; i < steps; ++i) {
         text += fmt::format(" {}", i * 10);
     }
     text += "\ntime values:\n";
-    for (int i = 0; i < kSteps; ++i) {
+    for (int i = 0; i < steps; ++i) {
         text += fmt::format("{:.8e}\n", i * 1e-4);
     }
-    const auto start = std::chrono::steady_clock::now();
+    return text;
+}
+
+// The fastest of three parses of `text`, in seconds.
+double fastest_parse(const std::string& text) {
+    double best = 1e30;
+    for (int r = 0; r < 3; ++r) {
+        const auto start = std::chrono::steady_clock::now();
+        (void)parse(text);
+        best = std::min(
+            best, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    }
+    return best;
+}
+
+// 100,000 steps parse right, and in time that grows linearly: ten times the steps may take at
+// most 40 times as long (a quadratic parse takes 100 times). A ratio, not a time, so that a busy
+// CI machine or the sanitizers do not make it fail.
+TEST(CaseFilePerformance, HundredThousandTimeValues) {
+    constexpr int kSteps = 100'000;
+    const auto text = case_with_steps(kSteps);
     const auto c = parse(text);
-    const auto took = std::chrono::steady_clock::now() - start;
     ASSERT_EQ(c.time_sets.at(0).times.size(), static_cast<std::size_t>(kSteps));
     EXPECT_EQ(c.time_sets.at(0).file_numbers.back(), (kSteps - 1) * 10);
     EXPECT_EQ(resolve_file(c, *c.measured, kSteps - 1).filename(), "p.999990");
-    const double seconds = std::chrono::duration<double>(took).count();
-    RecordProperty("parse_seconds", std::to_string(seconds));
-    // About 0.2 s in a Debug build and far less optimised; sanitizers slow it several times.
-    EXPECT_LT(seconds, kSanitized ? 2.0 : 0.5);
+    const double large = fastest_parse(text);
+    const double small = fastest_parse(case_with_steps(kSteps / 10));
+    RecordProperty("parse_seconds", std::to_string(large));
+    EXPECT_LT(large, 40.0 * small) << large << " s for 100,000 steps, " << small << " s for 10,000";
 }
 
 }  // namespace

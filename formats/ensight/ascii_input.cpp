@@ -70,22 +70,12 @@ bool split_blanks(std::string_view text, std::span<T> out, Parse parse) {
 template <std::size_t N>
 bool blank_tokens(std::string_view text, std::array<std::string_view, N>& out, std::size_t want) {
     std::size_t n = 0;
-    std::size_t i = 0;
-    while (i < text.size()) {
-        while (i < text.size() && (text[i] == ' ' || text[i] == '\t')) {
-            ++i;
-        }
-        if (i == text.size()) {
-            break;
-        }
-        const std::size_t start = i;
-        while (i < text.size() && text[i] != ' ' && text[i] != '\t') {
-            ++i;
-        }
+    std::size_t at = 0;
+    for (auto f = next_blank_field(text, at); !f.empty(); f = next_blank_field(text, at)) {
         if (n == want) {
             return false;
         }
-        out[n++] = text.substr(start, i - start);
+        out[n++] = f;
     }
     return n == want;
 }

@@ -84,6 +84,17 @@ bool parse_real(const char* b, const char* e, T& v) {
 
 }  // namespace
 
+std::string_view next_blank_field(std::string_view text, std::size_t& at) {
+    while (at < text.size() && is_blank(text[at])) {
+        ++at;
+    }
+    const std::size_t start = at;
+    while (at < text.size() && !is_blank(text[at])) {
+        ++at;
+    }
+    return text.substr(start, at - start);
+}
+
 bool parse_float_field(const char* b, const char* e, float& v) {
     return parse_real(b, e, v);
 }
@@ -132,23 +143,12 @@ namespace {
 // Blank-separated reals: how many, the first `out.size()` stored; nullopt at a non-number.
 std::optional<std::size_t> parse_blank_separated(std::string_view text, std::span<float> out) {
     std::size_t n = 0;
-    std::size_t i = 0;
-    while (i < text.size()) {
-        while (i < text.size() && is_blank(text[i])) {
-            ++i;
-        }
-        if (i == text.size()) {
-            break;
-        }
-        const std::size_t start = i;
-        while (i < text.size() && !is_blank(text[i])) {
-            ++i;
-        }
+    std::size_t at = 0;
+    for (auto f = next_blank_field(text, at); !f.empty(); f = next_blank_field(text, at), ++n) {
         float dummy = 0.0f;
-        if (!parse_real(text.data() + start, text.data() + i, n < out.size() ? out[n] : dummy)) {
+        if (!parse_real(f.data(), f.data() + f.size(), n < out.size() ? out[n] : dummy)) {
             return std::nullopt;
         }
-        ++n;
     }
     return n;
 }

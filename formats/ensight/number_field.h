@@ -24,6 +24,10 @@ bool parse_int_field(const char* b, const char* e, std::int64_t& v);
 /// The same, also false when the value does not fit int32.
 bool parse_int32_field(const char* b, const char* e, std::int32_t& v);
 
+/// The next blank-separated field of `text` from `at` (blanks: space, tab, CR), moving `at` past
+/// it; empty when only blanks are left. The one way lines are cut at blanks.
+std::string_view next_blank_field(std::string_view text, std::size_t& at);
+
 std::optional<float> parse_float(std::string_view field);
 /// `out.size()` reals in consecutive `width`-column fields of `text` (the last may be cut short
 /// by the line's end); false when one is not a number. One call per line, not per value: the

@@ -262,26 +262,15 @@ class Cursor {
                                          out.size(), plural(out.size()), what, n));
             }
             const auto text = ascii_->line(what);
-            std::size_t i = 0;
-            while (i < text.size()) {
-                while (i < text.size() && is_blank(text[i])) {
-                    ++i;
-                }
-                if (i == text.size()) {
-                    break;
-                }
-                const std::size_t start = i;
-                while (i < text.size() && !is_blank(text[i])) {
-                    ++i;
-                }
+            std::size_t at = 0;
+            for (auto f = next_blank_field(text, at); !f.empty(); f = next_blank_field(text, at)) {
                 if (n == out.size()) {
                     ascii_->fail(fmt::format("more than the {} integer{} of {} expected",
                                              out.size(), plural(out.size()), what));
                 }
-                if (!parse_int32_field(text.data() + start, text.data() + i, out[n])) {
+                if (!parse_int32_field(f.data(), f.data() + f.size(), out[n])) {
                     ascii_->fail(fmt::format("expected {} integer{} of {}, found {} and then '{}'",
-                                             out.size(), plural(out.size()), what, n,
-                                             shorten(text.substr(start, i - start))));
+                                             out.size(), plural(out.size()), what, n, shorten(f)));
                 }
                 ++n;
             }

@@ -34,30 +34,14 @@
 #include "formats/vtk_xml/polydata_writer.h"
 #include "formats/vtk_xml/pvd_writer.h"
 #include "tests/support/scratch.h"
+#include "tests/support/vtp_read.h"
 
 namespace fs = std::filesystem;
 
 namespace granary::vtk_xml {
 namespace {
 
-// Fails the running test on any error or warning VTK reports while reading.
-void on_vtk_message(vtkObject* /*caller*/, unsigned long /*event*/, void* /*client*/,
-                    void* call_data) {
-    ADD_FAILURE() << "VTK: " << static_cast<const char*>(call_data);
-}
-
-vtkSmartPointer<vtkPolyData> read_vtp(const fs::path& path) {
-    vtkNew<vtkXMLPolyDataReader> reader;
-    vtkNew<vtkCallbackCommand> report;
-    report->SetCallback(on_vtk_message);
-    reader->AddObserver(vtkCommand::ErrorEvent, report);
-    reader->AddObserver(vtkCommand::WarningEvent, report);
-    EXPECT_EQ(reader->CanReadFile(path.c_str()), 1) << path;
-    reader->SetFileName(path.c_str());
-    reader->Update();
-    vtkSmartPointer<vtkPolyData> out = reader->GetOutput();
-    return out;
-}
+using testing::read_vtp_with_vtk;
 
 // VTK stores 64-bit integers as (unsigned) long long, <cstdint> as (unsigned) long here.
 template <typename T>
@@ -235,7 +219,7 @@ TEST(VtkReadsVtkXml, StreamedFloat32ParticlesWithEveryValueType) {
     writer.set_time(0.1);
     writer.finish();
 
-    const auto data = read_vtp(path);
+    const auto data = read_vtp_with_vtk(path);
     ASSERT_EQ(data->GetNumberOfPoints(), static_cast<vtkIdType>(n));
     expect_array(data->GetPoints()->GetData(), VTK_FLOAT, 3, d.xyz_f, "points");
     expect_particle_data(data, d);
@@ -258,7 +242,7 @@ TEST(VtkReadsVtkXml, StreamedFloat64Particles) {
     writer.add_field_data("step", {12.0, -3.5});
     writer.finish();
 
-    const auto data = read_vtp(path);
+    const auto data = read_vtp_with_vtk(path);
     expect_array(data->GetPoints()->GetData(), VTK_DOUBLE, 3, d.xyz_d, "points");
     expect_particle_data(data, d);
     expect_vertices(data, n);
@@ -307,7 +291,7 @@ TEST(VtkReadsVtkXml, StreamedPolylines) {
     mix.run();
     writer.finish();
 
-    const auto data = read_vtp(path);
+    const auto data = read_vtp_with_vtk(path);
     ASSERT_EQ(data->GetNumberOfPoints(), static_cast<vtkIdType>(total));
     expect_array(data->GetPoints()->GetData(), VTK_FLOAT, 3, xyz, "points");
     expect_array(data->GetPointData()->GetAbstractArray("id"), VTK_TYPE_UINT64, 1, ids, "id");
@@ -343,13 +327,13 @@ TEST(VtkReadsVtkXml, EmptyFiles) {
     const fs::path points = testing::scratch_path("empty-points.vtp");
     PolyDataStreamWriter(points, Cells::vertices, ValueType::float32, {{"id", ValueType::uint64}})
         .finish();
-    auto data = read_vtp(points);
+    auto data = read_vtp_with_vtk(points);
     EXPECT_EQ(data->GetNumberOfPoints(), 0);
     EXPECT_EQ(data->GetNumberOfVerts(), 0);
 
     const fs::path lines = testing::scratch_path("empty-lines.vtp");
     PolyDataStreamWriter(lines, Cells::lines, ValueType::float64, {}).finish();
-    data = read_vtp(lines);
+    data = read_vtp_with_vtk(lines);
     EXPECT_EQ(data->GetNumberOfPoints(), 0);
     EXPECT_EQ(data->GetNumberOfLines(), 0);
 }
@@ -360,7 +344,7 @@ TEST(VtkReadsVtkXml, InMemoryPoints) {
     write_points_vtp(path, d.xyz_d,
                      {NamedArray::of("id", d.ids), NamedArray::of("velocity", d.velocity, 3),
                       NamedArray::of("rgba", d.rgba, 4)});
-    const auto data = read_vtp(path);
+    const auto data = read_vtp_with_vtk(path);
     expect_array(data->GetPoints()->GetData(), VTK_DOUBLE, 3, d.xyz_d, "points");
     expect_array(data->GetPointData()->GetAbstractArray("id"), VTK_TYPE_UINT64, 1, d.ids, "id");
     expect_array(data->GetPointData()->GetAbstractArray("velocity"), VTK_FLOAT, 3, d.velocity,
@@ -392,7 +376,7 @@ void check_cube() {
     write_triangles_vtp(path, xyz, triangles, {NamedArray::of("temperature", temperature)},
                         {NamedArray::of("wall", wall), NamedArray::of("colour", colour, 3)});
 
-    const auto data = read_vtp(path);
+    const auto data = read_vtp_with_vtk(path);
     expect_array(data->GetPoints()->GetData(), std::is_same_v<Real, float> ? VTK_FLOAT : VTK_DOUBLE,
                  3, xyz, "points");
     expect_array(data->GetPointData()->GetAbstractArray("temperature"), VTK_DOUBLE, 1, temperature,
@@ -457,7 +441,7 @@ TEST(VtkReadsVtkXml, CollectionOfThreeSteps) {
         EXPECT_STREQ(entry->GetAttribute("part"), "0");
         const std::string file = entry->GetAttribute("file");
         EXPECT_EQ(file, "steps/run_" + std::to_string(s) + ".vtp");
-        const auto data = read_vtp(dir / file);
+        const auto data = read_vtp_with_vtk(dir / file);
         ASSERT_EQ(data->GetNumberOfPoints(), s + 2);
         expect_array(data->GetPointData()->GetAbstractArray("step"), VTK_INT, 1,
                      std::vector<std::int32_t>(static_cast<std::size_t>(s) + 2, s), "step");
@@ -506,7 +490,7 @@ TEST(VtkReadsVtkXml, TwoMillionStreamedPointsInBoundedMemory) {
     EXPECT_LT(growth_kib, 16 * 1024) << "peak memory grew by " << growth_kib << " KiB";
     EXPECT_GT(fs::file_size(path), n * 32);
 
-    const auto data = read_vtp(path);
+    const auto data = read_vtp_with_vtk(path);
     ASSERT_EQ(data->GetNumberOfPoints(), static_cast<vtkIdType>(n));
     EXPECT_EQ(data->GetNumberOfVerts(), static_cast<vtkIdType>(n));
     const auto* points =

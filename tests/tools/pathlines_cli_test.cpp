@@ -32,6 +32,7 @@
 #include "tests/support/child_process.h"
 #include "tests/support/mismatches.h"
 #include "tests/support/scratch.h"
+#include "tests/support/vtp_read.h"
 #include "tools/generate/dem_case.h"
 
 namespace granary {
@@ -222,12 +223,6 @@ std::vector<Line> read_csv(const fs::path& path) {
     return lines;
 }
 
-// Fails the running test on any error or warning VTK reports while reading.
-void on_vtk_message(vtkObject* /*caller*/, unsigned long /*event*/, void* /*client*/,
-                    void* call_data) {
-    ADD_FAILURE() << "VTK: " << static_cast<const char*>(call_data);
-}
-
 vtkDataArray* point_array(vtkPolyData* data, const char* name, int components) {
     vtkDataArray* a = data->GetPointData()->GetArray(name);
     EXPECT_NE(a, nullptr) << "no point array '" << name << "'";
@@ -240,15 +235,8 @@ vtkDataArray* point_array(vtkPolyData* data, const char* name, int components) {
 
 // The VTP's polylines, read by VTK: one line per cell, its points in order.
 std::vector<Line> read_vtp(const fs::path& path) {
-    vtkNew<vtkXMLPolyDataReader> reader;
-    vtkNew<vtkCallbackCommand> report;
-    report->SetCallback(on_vtk_message);
-    reader->AddObserver(vtkCommand::ErrorEvent, report);
-    reader->AddObserver(vtkCommand::WarningEvent, report);
-    EXPECT_EQ(reader->CanReadFile(path.c_str()), 1) << path;
-    reader->SetFileName(path.c_str());
-    reader->Update();
-    vtkPolyData* data = reader->GetOutput();
+    const auto polydata = testing::read_vtp_with_vtk(path);
+    vtkPolyData* data = polydata.Get();
     vtkDataArray* ids = point_array(data, "id", 1);
     vtkDataArray* steps = point_array(data, "step", 1);
     vtkDataArray* times = point_array(data, "time", 1);

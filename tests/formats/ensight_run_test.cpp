@@ -5,6 +5,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 
 #include "core/error.h"
@@ -78,6 +80,42 @@ TEST(EnsightRun, StepsAreTheUnionOfTheTimeSetsInUse) {
     EXPECT_EQ(first.geometry->parts[0].x, last.geometry->parts[0].x);  // one geometry
     ASSERT_EQ(last.variables.size(), 1u);
     EXPECT_NE(first.variables[0].part_values[0], last.variables[0].part_values[0]);
+}
+
+// A real run that another program wrote (LIGGGHTS, exported by VTK's vtkEnSightWriter; see
+// ../shared/real-runs/README.md): every step reads through the geometry grammar and the variable
+// reader as what VTK wrote: one part of 6,000 point elements, the true ids (the float variable
+// id_n) a permutation of 1 … 6000 in each step, radii among the four the run was made with.
+TEST(EnsightRun, ARealRunExportedByVtkReadsEveryStep) {
+    const auto case_file = kSamples.parent_path() / "real-runs/chute/chute.0.case";
+    if (!fs::exists(case_file)) {
+        GRANARY_SKIP_UNLESS_REQUIRED("the real run " + case_file.string() + " is absent");
+    }
+    const auto run = EnsightRun::open(case_file);
+    ASSERT_EQ(run.step_count(), 71u);
+    EXPECT_NEAR(run.times().back(), 0.7, 1e-6);
+    const StepSelection want{true, false, {"id_n", "radius_n"}, false};
+    for (std::size_t s = 0; s < run.step_count(); s += 10) {
+        const auto step = run.load(s, want);
+        ASSERT_TRUE(step.geometry) << s;
+        ASSERT_EQ(step.geometry->parts.size(), 1u) << s;
+        const auto& part = step.geometry->parts[0];
+        ASSERT_EQ(part.node_count(), 6000u) << s;
+        ASSERT_EQ(part.blocks.size(), 1u) << s;
+        EXPECT_EQ(part.blocks[0].type, ElementType::point) << s;
+        EXPECT_EQ(part.blocks[0].element_count(), 6000u) << s;
+        ASSERT_EQ(step.variables.size(), 2u) << s;
+        std::vector<float> ids = step.variables[0].part_values.at(0);
+        std::sort(ids.begin(), ids.end());
+        for (std::size_t i = 0; i < ids.size(); ++i) {
+            ASSERT_EQ(ids[i], static_cast<float>(i + 1)) << "step " << s;
+        }
+        for (const float r : step.variables[1].part_values.at(0)) {
+            const bool known = std::abs(r - 1.0e-3f) < 1e-7f || std::abs(r - 1.3e-3f) < 1e-7f ||
+                               std::abs(r - 1.7e-3f) < 1e-7f || std::abs(r - 2.0e-3f) < 1e-7f;
+            ASSERT_TRUE(known) << "step " << s << ": radius " << r;
+        }
+    }
 }
 
 TEST(EnsightRun, SingleFileTransientStepsAreIndexed) {

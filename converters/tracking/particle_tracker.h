@@ -30,6 +30,11 @@ struct StepParticles {
     std::span<const float> xyz;       ///< interleaved x y z, 3 per particle
     std::span<const float> velocity;  ///< interleaved, 3 per particle, or empty
     std::span<const float> radius;    ///< 1 per particle, or empty
+    /// Interleaved, 3 per particle, or empty.
+    std::span<const float> angular_velocity;
+    /// 1 per particle, or empty: a type or material number that a particle keeps, so that
+    /// only particles of equal kind are linked.
+    std::span<const float> kind;
 };
 
 /// What the matching did, as counts of particles.

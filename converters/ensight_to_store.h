@@ -1,29 +1,30 @@
 #pragma once
-// `granary convert`: an EnSight run into a Granary store. Steps are read in order (IDs are
-// resolved there: from the file, from a variable, by order, or by tracking), grouped into
-// chunks, and chunks are encoded and written in parallel (TBB pipeline) with a bounded number
-// in flight, so memory does not grow with the number of steps.
+// `granary convert`: an EnSight run into a Granary store. The particles are the run's measured
+// data or a geometry part of points (particle_part.h); steps are read in order (step_reader.h,
+// IDs resolved there: id_source.h), grouped into chunks, and chunks are encoded and written in
+// parallel (TBB pipeline) with a bounded number in flight, so memory does not grow with the
+// number of steps.
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 
+#include "converters/id_source.h"
+#include "converters/particle_part.h"
 #include "converters/tracking/particle_tracker.h"
 #include "formats/store/manifest.h"
 #include "formats/store/store_writer.h"
 
 namespace granary::convert {
 
-enum class IdSource {
-    file,      ///< the IDs the measured files hold
-    variable,  ///< a per-particle variable holds them (as floats)
-    order,     ///< the position in the file, when every step has the same count
-    track,     ///< matched between steps by predicted position
-};
-
 struct ConvertOptions {
-    IdSource ids = IdSource::file;
+    /// automatic: see choose_ids (id_source.h).
+    IdSource ids = IdSource::automatic;
     std::string id_variable;
+    /// The part that holds the particles, by name or number (--particles); empty: measured
+    /// data, or the one part of only points when the run has none.
+    std::string particles;
     tracking::TrackerOptions tracker;
     store::StoreOptions store;
     bool replace = false;
@@ -44,12 +45,17 @@ struct ConvertSummary {
     std::uint64_t stored_bytes = 0;       ///< of the whole store
     std::uint64_t raw_bytes = 0;          ///< of the whole store, decoded
     store::IdInfo ids;
+    /// The ID variable was taken for its ID-like name (no --ids, no --id-variable).
+    bool id_variable_by_name = false;
+    /// The part taken as the particles; nothing for measured particles.
+    std::optional<ParticlePart> particle_part;
     double seconds = 0.0;
 };
 
 /// Converts `case_file` into the store at `store_path`. Throws ValueError for options that do
-/// not fit the run (no IDs in the files, counts that change with --ids order, an appended run
-/// whose attributes differ), FormatError / IoError from the reader and writer.
+/// not fit the run (no IDs in the files, counts that change with --ids order, no particles or
+/// an unknown --particles part, an appended run whose attributes differ), FormatError / IoError
+/// from the reader and writer.
 ConvertSummary convert_ensight(const std::filesystem::path& case_file,
                                const std::filesystem::path& store_path,
                                const ConvertOptions& options);

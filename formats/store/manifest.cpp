@@ -156,6 +156,10 @@ std::string manifest_to_json(const Manifest& m) {
     j["generator"] = m.generator;
     j["source"] = {
         {"path", m.source.path}, {"format", m.source.format}, {"encoding", m.source.encoding}};
+    if (m.particle_part) {
+        j["source"]["particle_part"] = {{"number", m.particle_part->number},
+                                        {"name", m.particle_part->name}};
+    }
     j["brick_rows"] = m.brick_rows;
     j["steps_per_chunk"] = m.steps_per_chunk;
     j["tracks"] = m.tracks;
@@ -251,6 +255,16 @@ Manifest manifest_from_json(std::string_view text, const std::string& file) {
     const auto& src = r.member(j, "", "source");
     m.source = {r.string(src, "/source", "path"), r.string(src, "/source", "format"),
                 r.string(src, "/source", "encoding")};
+    // Optional: only stores whose particles were a geometry part have it.
+    if (src.contains("particle_part")) {
+        const auto& pp = r.member(src, "/source", "particle_part");
+        const auto number = r.integer(pp, "/source/particle_part", "number");
+        if (number < std::numeric_limits<int>::min() || number > std::numeric_limits<int>::max()) {
+            r.fail("/source/particle_part/number", "expected a 32-bit part number");
+        }
+        m.particle_part = ParticlePartInfo{static_cast<int>(number),
+                                           r.string(pp, "/source/particle_part", "name")};
+    }
     m.brick_rows = r.unsigned32(j, "", "brick_rows");
     m.steps_per_chunk = r.unsigned32(j, "", "steps_per_chunk");
     if (m.brick_rows == 0 || m.steps_per_chunk == 0) {

@@ -91,10 +91,18 @@ struct SourceInfo {
     std::string encoding;  ///< e.g. "c binary"
 };
 
+/// The geometry part whose nodes were taken as the particles (runs without measured data).
+struct ParticlePartInfo {
+    int number = 0;
+    std::string name;
+};
+
 struct Manifest {
     std::uint32_t format_version = kStoreFormatVersion;
     std::string generator;
     SourceInfo source;
+    /// JSON: source.particle_part; absent for measured particles (and in older stores).
+    std::optional<ParticlePartInfo> particle_part;
     std::uint32_t brick_rows = 4096;
     std::uint32_t steps_per_chunk = 8;
     /// Chunks carry tracks, a particle-major copy for trajectories (docs/store-format.md).

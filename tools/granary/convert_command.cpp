@@ -21,7 +21,7 @@ const std::map<std::string, convert::IdSource> kIdSources{{"file", convert::IdSo
 struct ConvertRequest {
     std::string case_file;
     std::string store;
-    std::string ids = "file";
+    std::string ids;  // empty: automatic
     std::string codec = "lz4";
     std::string position_codec = "raw";
     convert::ConvertOptions options;
@@ -30,6 +30,67 @@ struct ConvertRequest {
     bool wait = false;
 };
 
+// "variable id_n (by its name)", "file", "track".
+std::string ids_words(const convert::ConvertSummary& s) {
+    if (s.ids.source != "variable") {
+        return s.ids.source;
+    }
+    return fmt::format("variable {}{}", s.ids.variable,
+                       s.id_variable_by_name ? " (by its name)" : "");
+}
+
+nlohmann::json summary_json(const std::string& store, const convert::ConvertSummary& s) {
+    nlohmann::json j = {{"store", store},
+                        {"steps_written", s.steps_written},
+                        {"steps", s.steps_total},
+                        {"chunks_written", s.chunks_written},
+                        {"particles_written", s.particles_written},
+                        {"stored_bytes", s.stored_bytes},
+                        {"raw_bytes", s.raw_bytes},
+                        {"ids", s.ids.source},
+                        {"seconds", s.seconds}};
+    if (s.ids.source == "variable") {
+        j["id_variable"] = {{"name", s.ids.variable}, {"by_name", s.id_variable_by_name}};
+    }
+    if (s.particle_part) {
+        const auto& p = *s.particle_part;
+        j["particles"] = {{"source", "part"},
+                          {"part", p.number},
+                          {"name", p.name},
+                          {"nodes", p.nodes},
+                          {"point_elements", p.point_elements},
+                          {"requested", p.requested}};
+    } else {
+        j["particles"] = {{"source", "measured"}};
+    }
+    if (s.ids.source == "track") {
+        j["tracking"] = {{"linked", s.ids.linked},
+                         {"ambiguous", s.ids.ambiguous},
+                         {"born", s.ids.born},
+                         {"ended", s.ids.ended}};
+    }
+    return j;
+}
+
+void print_summary(const std::string& store, const convert::ConvertSummary& s) {
+    const double ratio =
+        s.raw_bytes > 0 ? static_cast<double>(s.stored_bytes) / static_cast<double>(s.raw_bytes)
+                        : 0.0;
+    fmt::print("{}: {} of {} steps written in {} chunks, {:.1f} s\n", store, s.steps_written,
+               s.steps_total, s.chunks_written, s.seconds);
+    fmt::print("  store      {:.1f} MB ({:.2f} of the decoded {:.1f} MB)\n",
+               static_cast<double>(s.stored_bytes) / 1e6, ratio,
+               static_cast<double>(s.raw_bytes) / 1e6);
+    if (s.particle_part) {
+        fmt::print("  particles  {}\n", s.particle_part->description());
+    }
+    fmt::print("  ids        {}\n", ids_words(s));
+    if (s.ids.source == "track") {
+        fmt::print("  tracking   {} links, {} ambiguous, {} born, {} ended\n", s.ids.linked,
+                   s.ids.ambiguous, s.ids.born, s.ids.ended);
+    }
+}
+
 }  // namespace
 
 Action setup_convert(CLI::App& app) {
@@ -37,13 +98,20 @@ Action setup_convert(CLI::App& app) {
     app.add_option("case", r->case_file, "The EnSight case file")->required();
     app.add_option("store", r->store, "The store to write, e.g. run.granary")->required();
     app.add_option("--ids", r->ids,
-                   "Where persistent particle IDs come from: file (the measured files' IDs), "
-                   "variable (--id-variable), order (file order; same count every step), track "
-                   "(matched between steps by predicted position)")
-        ->check(CLI::IsMember({"file", "variable", "order", "track"}))
-        ->capture_default_str();
+                   "Where persistent particle IDs come from: file (the measured files' IDs, or "
+                   "the particle part's 'node id given' ids), variable (--id-variable), order "
+                   "(file order; same count every step), track (matched between steps by "
+                   "predicted position). Default: file for measured particles; for a particle "
+                   "part a variable named like an ID (id, id_n, particle_id, atom_id), else its "
+                   "node ids")
+        ->check(CLI::IsMember({"file", "variable", "order", "track"}));
     app.add_option("--id-variable", r->options.id_variable,
-                   "The per-particle variable that holds the IDs (implies --ids variable)");
+                   "The float variable that holds the IDs: per measured node, or per node or per "
+                   "element of the particle part (implies --ids variable)");
+    app.add_option("--particles", r->options.particles,
+                   "The geometry part (name or number) that holds the particles as point "
+                   "elements or as nodes without elements, as vtkEnSightWriter writes them; by "
+                   "default, in a run without measured data, the one such part");
     app.add_option("--track-fraction", r->options.tracker.search_fraction,
                    "--ids track: link within this fraction of the particle radius of the "
                    "predicted position")
@@ -86,7 +154,7 @@ Action setup_convert(CLI::App& app) {
         if (!r->options.id_variable.empty()) {
             r->ids = "variable";
         }
-        r->options.ids = kIdSources.at(r->ids);
+        r->options.ids = r->ids.empty() ? convert::IdSource::automatic : kIdSources.at(r->ids);
         auto codec = [](const std::string& name) {
             return name == "zstd"  ? store::Codec::shuffle_zstd
                    : name == "raw" ? store::Codec::raw
@@ -100,38 +168,11 @@ Action setup_convert(CLI::App& app) {
         if (r->quiet) {
             return kOk;
         }
-        const double ratio =
-            s.raw_bytes > 0 ? static_cast<double>(s.stored_bytes) / static_cast<double>(s.raw_bytes)
-                            : 0.0;
         if (r->json) {
-            nlohmann::json j = {{"store", r->store},
-                                {"steps_written", s.steps_written},
-                                {"steps", s.steps_total},
-                                {"chunks_written", s.chunks_written},
-                                {"particles_written", s.particles_written},
-                                {"stored_bytes", s.stored_bytes},
-                                {"raw_bytes", s.raw_bytes},
-                                {"ids", s.ids.source},
-                                {"seconds", s.seconds}};
-            if (s.ids.source == "track") {
-                j["tracking"] = {{"linked", s.ids.linked},
-                                 {"ambiguous", s.ids.ambiguous},
-                                 {"born", s.ids.born},
-                                 {"ended", s.ids.ended}};
-            }
-            fmt::print("{}\n", j.dump(2));
+            fmt::print("{}\n", summary_json(r->store, s).dump(2));
             return kOk;
         }
-        fmt::print("{}: {} of {} steps written in {} chunks, {:.1f} s\n", r->store, s.steps_written,
-                   s.steps_total, s.chunks_written, s.seconds);
-        fmt::print("  store      {:.1f} MB ({:.2f} of the decoded {:.1f} MB)\n",
-                   static_cast<double>(s.stored_bytes) / 1e6, ratio,
-                   static_cast<double>(s.raw_bytes) / 1e6);
-        fmt::print("  ids        {}\n", s.ids.source);
-        if (s.ids.source == "track") {
-            fmt::print("  tracking   {} links, {} ambiguous, {} born, {} ended\n", s.ids.linked,
-                       s.ids.ambiguous, s.ids.born, s.ids.ended);
-        }
+        print_summary(r->store, s);
         return kOk;
     };
 }

@@ -7,7 +7,9 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 
+#include "converters/particle_part.h"
 #include "formats/ensight/ensight_run.h"
 #include "tools/granary/command_table.h"
 #include "tools/granary/store_info.h"
@@ -66,6 +68,48 @@ struct PartSummary {
     std::map<std::string, std::size_t> elements;
 };
 
+// Where `granary convert` finds the particles of a run without measured data: its one part of
+// only points, or none (then --particles must name it).
+struct PartParticlesSummary {
+    std::vector<convert::ParticlePart> candidates;
+
+    [[nodiscard]] std::string words() const {
+        if (candidates.size() == 1) {
+            return candidates.front().description();
+        }
+        if (candidates.empty()) {
+            return "none: no measured data and no part of only points or nodes";
+        }
+        std::string list;
+        for (const auto& c : candidates) {
+            list += (list.empty() ? "" : ", ") + c.description();
+        }
+        return fmt::format(
+            "not chosen: {} parts hold only points ({}); convert with --particles "
+            "PART",
+            candidates.size(), list);
+    }
+
+    [[nodiscard]] nlohmann::json json() const {
+        auto part = [](const convert::ParticlePart& p) {
+            return nlohmann::json{{"part", p.number},
+                                  {"name", p.name},
+                                  {"nodes", p.nodes},
+                                  {"point_elements", p.point_elements}};
+        };
+        if (candidates.size() == 1) {
+            auto j = part(candidates.front());
+            j["source"] = "part";
+            return j;
+        }
+        nlohmann::json j = {{"source", "none"}, {"candidates", nlohmann::json::array()}};
+        for (const auto& c : candidates) {
+            j["candidates"].push_back(part(c));
+        }
+        return j;
+    }
+};
+
 }  // namespace
 
 Action setup_info(CLI::App& app) {
@@ -92,6 +136,11 @@ Action setup_info(CLI::App& app) {
                 parts.push_back(std::move(s));
             }
         }
+        std::optional<PartParticlesSummary> part_particles;
+        if (!c.measured && first.geometry) {
+            part_particles =
+                PartParticlesSummary{convert::particle_part_candidates(*first.geometry)};
+        }
         std::vector<std::size_t> counts;
         if (c.measured) {
             for (std::size_t i = 0; i < run.step_count(); ++i) {
@@ -117,6 +166,8 @@ Action setup_info(CLI::App& app) {
                 j["unsupported_parts"] = first.geometry->unsupported_parts;
             }
             j["particle_counts"] = counts;
+            j["particles"] =
+                part_particles ? part_particles->json() : nlohmann::json{{"source", "measured"}};
             for (const auto& v : c.variables) {
                 j["variables"].push_back({{"name", v.name},
                                           {"location", location_words(v.location)},
@@ -143,6 +194,9 @@ Action setup_info(CLI::App& app) {
         if (!counts.empty()) {
             const auto [lo, hi] = std::minmax_element(counts.begin(), counts.end());
             fmt::print("  particles  {} to {} per step\n", *lo, *hi);
+        }
+        if (part_particles) {
+            fmt::print("  particles  {}\n", part_particles->words());
         }
         for (const auto& v : c.variables) {
             fmt::print("  variable   {} {} {}\n", shape_words(v.shape), location_words(v.location),

@@ -53,6 +53,10 @@ int print_store_info(const std::string& path, bool json) {
         j["format_version"] = m.format_version;
         j["source"] = {
             {"path", m.source.path}, {"format", m.source.format}, {"encoding", m.source.encoding}};
+        if (m.particle_part) {
+            j["source"]["particle_part"] = {{"number", m.particle_part->number},
+                                            {"name", m.particle_part->name}};
+        }
         j["steps"] = m.steps.size();
         j["times"] = times;
         j["particle_counts"] = counts;
@@ -103,9 +107,13 @@ int print_store_info(const std::string& path, bool json) {
     if (!times.empty()) {
         fmt::print("  steps      {}, t = {} .. {}\n", times.size(), times.front(), times.back());
         const auto [lo, hi] = std::minmax_element(counts.begin(), counts.end());
-        fmt::print("  particles  {} to {} per step\n", *lo, *hi);
+        fmt::print("  particles  {} to {} per step{}\n", *lo, *hi,
+                   m.particle_part ? fmt::format(", from part {} '{}'", m.particle_part->number,
+                                                 m.particle_part->name)
+                                   : "");
     }
-    fmt::print("  ids        {} ({} .. {})\n", m.ids.source, m.ids.min, m.ids.max);
+    fmt::print("  ids        {}{} ({} .. {})\n", m.ids.source,
+               m.ids.variable.empty() ? "" : " " + m.ids.variable, m.ids.min, m.ids.max);
     if (m.ids.source == "track") {
         fmt::print("  tracking   {} links, {} ambiguous, {} born, {} ended\n", m.ids.linked,
                    m.ids.ambiguous, m.ids.born, m.ids.ended);

@@ -93,6 +93,7 @@ set_tests_properties(cli PROPERTIES LABELS "unit;cli" TIMEOUT 300)
 
 # Tests of separate components, each registered from its own file.
 include(converters/tracking_tests.cmake OPTIONAL)
+include(converters/particle_part_tests.cmake)
 include(formats/vtk_xml_tests.cmake OPTIONAL)
 include(store/store_tests.cmake)
 include(store/crash_tests.cmake OPTIONAL)

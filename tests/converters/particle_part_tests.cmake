@@ -1,0 +1,6 @@
+# Runs whose particles are a geometry part of points (as vtkEnSightWriter writes them): our own
+# writer's runs in every dialect and encoding, a run VTK itself writes (from Python), and the
+# real LIGGGHTS run in ../shared/real-runs.
+granary_add_test(particle_part_test LABELS unit
+    SOURCES converters/particle_part_test.cpp
+    LIBS granary_converters granary_pathlines granary_formats granary_test_support)

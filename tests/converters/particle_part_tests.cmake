@@ -4,3 +4,9 @@
 granary_add_test(particle_part_test LABELS unit
     SOURCES converters/particle_part_test.cpp
     LIBS granary_converters granary_pathlines granary_formats granary_test_support)
+granary_add_test(vtk_particle_part_test LABELS unit
+    SOURCES converters/vtk_particle_part_test.cpp
+    LIBS granary_converters granary_pathlines granary_formats granary_test_support)
+target_compile_definitions(vtk_particle_part_test PRIVATE
+    GRANARY_VTK_WRITER_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/converters/write_vtk_ensight.py"
+    GRANARY_REAL_RUNS_DIR="${PROJECT_SOURCE_DIR}/../shared/real-runs")

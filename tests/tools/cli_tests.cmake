@@ -11,3 +11,11 @@ if(GRANARY_BUILD_VTK_TESTS)
     target_compile_definitions(pathlines_cli_test PRIVATE GRANARY_CLI="$<TARGET_FILE:granary>")
     add_dependencies(pathlines_cli_test granary)
 endif()
+
+# `granary convert` / `info` on runs whose particles are a part of points.
+granary_add_test(convert_particles_cli_test LABELS "unit;cli"
+    SOURCES tools/convert_particles_cli_test.cpp
+    LIBS granary_formats granary_test_support nlohmann_json::nlohmann_json)
+target_compile_definitions(convert_particles_cli_test PRIVATE GRANARY_CLI="$<TARGET_FILE:granary>"
+    GRANARY_SCHEMA="${PROJECT_SOURCE_DIR}/schemas/store-manifest.schema.json")
+add_dependencies(convert_particles_cli_test granary)

@@ -134,6 +134,21 @@ struct Batch {
     std::optional<store::BuiltChunk> built;
 };
 
+// Steps next_step .. end - 1 as chunk `number`; next_step ends at `end`.
+std::shared_ptr<Batch> read_batch(StepReader& reader, std::size_t number, std::size_t& next_step,
+                                  std::size_t end) {
+    auto b = std::make_shared<Batch>();
+    b->number = number;
+    for (; next_step < end; ++next_step) {
+        bool changed = false;
+        b->steps.push_back(reader.next(next_step, changed));
+        // The first step of an appended run stores its topology again: the previous one is
+        // not re-read.
+        b->topology_here.push_back(changed);
+    }
+    return b;
+}
+
 // Each token is one chunk: read in order, built in parallel, listed in order.
 void write_steps(const EnsightRun& run, StepReader& reader, store::StoreWriter& writer,
                  std::size_t first_step, const ConvertOptions& o, ConvertSummary& summary) {
@@ -147,17 +162,8 @@ void write_steps(const EnsightRun& run, StepReader& reader, store::StoreWriter& 
             fc.stop();
             return nullptr;
         }
-        auto b = std::make_shared<Batch>();
-        b->number = next_chunk++;
-        for (const auto end = std::min(run.step_count(), next_step + per_chunk); next_step < end;
-             ++next_step) {
-            bool changed = false;
-            b->steps.push_back(reader.next(next_step, changed));
-            // The first step of an appended run stores its topology again: the previous one
-            // is not re-read.
-            b->topology_here.push_back(changed);
-        }
-        return b;
+        const auto end = std::min(run.step_count(), next_step + per_chunk);
+        return read_batch(reader, next_chunk++, next_step, end);
     };
     auto build = [&](std::shared_ptr<Batch> b) {
         b->built = w.build(b->number, b->steps, b->topology_here);

@@ -91,6 +91,32 @@ void print_summary(const std::string& store, const convert::ConvertSummary& s) {
     }
 }
 
+int run_convert(ConvertRequest& r) {
+    if (!r.options.id_variable.empty()) {
+        r.ids = "variable";
+    }
+    r.options.ids = r.ids.empty() ? convert::IdSource::automatic : kIdSources.at(r.ids);
+    auto codec = [](const std::string& name) {
+        return name == "zstd"  ? store::Codec::shuffle_zstd
+               : name == "raw" ? store::Codec::raw
+                               : store::Codec::lz4;
+    };
+    r.options.store.column_codec = codec(r.codec);
+    r.options.store.position_codec = codec(r.position_codec);
+    r.options.progress = !r.quiet && !r.json;
+    r.options.when_locked = r.wait ? store::WhenLocked::wait : store::WhenLocked::fail;
+    const auto s = convert::convert_ensight(r.case_file, r.store, r.options);
+    if (r.quiet) {
+        return kOk;
+    }
+    if (r.json) {
+        fmt::print("{}\n", summary_json(r.store, s).dump(2));
+        return kOk;
+    }
+    print_summary(r.store, s);
+    return kOk;
+}
+
 }  // namespace
 
 Action setup_convert(CLI::App& app) {
@@ -150,31 +176,7 @@ Action setup_convert(CLI::App& app) {
                  "to finish instead of failing at once");
     app.add_flag("--json", r->json, "Print the summary as JSON");
     app.add_flag("--quiet", r->quiet, "No progress bar and no summary");
-    return [r]() {
-        if (!r->options.id_variable.empty()) {
-            r->ids = "variable";
-        }
-        r->options.ids = r->ids.empty() ? convert::IdSource::automatic : kIdSources.at(r->ids);
-        auto codec = [](const std::string& name) {
-            return name == "zstd"  ? store::Codec::shuffle_zstd
-                   : name == "raw" ? store::Codec::raw
-                                   : store::Codec::lz4;
-        };
-        r->options.store.column_codec = codec(r->codec);
-        r->options.store.position_codec = codec(r->position_codec);
-        r->options.progress = !r->quiet && !r->json;
-        r->options.when_locked = r->wait ? store::WhenLocked::wait : store::WhenLocked::fail;
-        const auto s = convert::convert_ensight(r->case_file, r->store, r->options);
-        if (r->quiet) {
-            return kOk;
-        }
-        if (r->json) {
-            fmt::print("{}\n", summary_json(r->store, s).dump(2));
-            return kOk;
-        }
-        print_summary(r->store, s);
-        return kOk;
-    };
+    return [r]() { return run_convert(*r); };
 }
 
 }  // namespace granary::cli

@@ -110,6 +110,102 @@ struct PartParticlesSummary {
     }
 };
 
+// What `info` prints about a run, gathered from its first step and its measured headers.
+struct CaseSummary {
+    std::vector<PartSummary> parts;
+    bool geometry = false;
+    std::vector<std::string> unsupported_parts;
+    std::optional<PartParticlesSummary> part_particles;  // runs without measured data
+    std::vector<std::size_t> counts;                     // measured particles per step
+};
+
+CaseSummary summarise(const EnsightRun& run) {
+    CaseSummary s;
+    const auto first = run.load(0, {true, false, {}, false});
+    s.geometry = first.geometry.has_value();
+    if (first.geometry) {
+        for (const auto& p : first.geometry->parts) {
+            PartSummary part{p.number, p.name, p.node_count(), {}};
+            for (const auto& b : p.blocks) {
+                part.elements[std::string(keyword(b.type))] += b.element_count();
+            }
+            s.parts.push_back(std::move(part));
+        }
+        s.unsupported_parts = first.geometry->unsupported_parts;
+        if (!run.definition().measured) {
+            s.part_particles =
+                PartParticlesSummary{convert::particle_part_candidates(*first.geometry)};
+        }
+    }
+    if (run.definition().measured) {
+        for (std::size_t i = 0; i < run.step_count(); ++i) {
+            s.counts.push_back(run.particle_count(i));
+        }
+    }
+    return s;
+}
+
+const char* dialect_words(const EnsightRun& run) {
+    return run.definition().dialect == Dialect::gold ? "EnSight Gold" : "EnSight 6";
+}
+
+void print_case_json(const std::string& path, const EnsightRun& run, const CaseSummary& s) {
+    const auto& c = run.definition();
+    nlohmann::json j;
+    j["case"] = path;
+    j["format"] = dialect_words(run);
+    j["encoding"] = encoding_words(run);
+    j["steps"] = run.times().size();
+    j["times"] = run.times();
+    for (const auto& p : s.parts) {
+        j["parts"].push_back(
+            {{"number", p.number}, {"name", p.name}, {"nodes", p.nodes}, {"elements", p.elements}});
+    }
+    if (s.geometry) {
+        j["unsupported_parts"] = s.unsupported_parts;
+    }
+    j["particle_counts"] = s.counts;
+    j["particles"] =
+        s.part_particles ? s.part_particles->json() : nlohmann::json{{"source", "measured"}};
+    for (const auto& v : c.variables) {
+        j["variables"].push_back({{"name", v.name},
+                                  {"location", location_words(v.location)},
+                                  {"shape", shape_words(v.shape)}});
+    }
+    j["notes"] = c.notes;
+    fmt::print("{}\n", j.dump(2));
+}
+
+void print_case_text(const std::string& path, const EnsightRun& run, const CaseSummary& s) {
+    const auto& times = run.times();
+    fmt::print("{}: {}, {}\n", path, dialect_words(run), encoding_words(run));
+    fmt::print("  steps      {}, t = {} .. {}\n", times.size(), times.front(), times.back());
+    for (const auto& p : s.parts) {
+        std::string elements;
+        for (const auto& [type, n] : p.elements) {
+            elements += fmt::format(" {} {}", n, type);
+        }
+        fmt::print("  part {:<5} {:<24} {:>8} nodes,{}\n", p.number, p.name, p.nodes, elements);
+    }
+    for (const auto& name : s.unsupported_parts) {
+        fmt::print("  part       {} (structured block: not read)\n", name);
+    }
+    if (!s.counts.empty()) {
+        const auto [lo, hi] = std::minmax_element(s.counts.begin(), s.counts.end());
+        fmt::print("  particles  {} to {} per step\n", *lo, *hi);
+    }
+    if (s.part_particles) {
+        fmt::print("  particles  {}\n", s.part_particles->words());
+    }
+    for (const auto& v : run.definition().variables) {
+        fmt::print("  variable   {} {} {}\n", shape_words(v.shape), location_words(v.location),
+                   v.name);
+    }
+    for (const auto& n : run.definition().notes) {
+        fmt::print("  note       {}\n", n);
+    }
+}
+
 }  // namespace
 
 Action setup_info(CLI::App& app) {
@@ -124,86 +220,11 @@ Action setup_info(CLI::App& app) {
             return print_store_info(*path, *json);
         }
         const auto run = EnsightRun::open(*path);
-        const auto& c = run.definition();
-        const auto first = run.load(0, {true, false, {}, false});
-        std::vector<PartSummary> parts;
-        if (first.geometry) {
-            for (const auto& p : first.geometry->parts) {
-                PartSummary s{p.number, p.name, p.node_count(), {}};
-                for (const auto& b : p.blocks) {
-                    s.elements[std::string(keyword(b.type))] += b.element_count();
-                }
-                parts.push_back(std::move(s));
-            }
-        }
-        std::optional<PartParticlesSummary> part_particles;
-        if (!c.measured && first.geometry) {
-            part_particles =
-                PartParticlesSummary{convert::particle_part_candidates(*first.geometry)};
-        }
-        std::vector<std::size_t> counts;
-        if (c.measured) {
-            for (std::size_t i = 0; i < run.step_count(); ++i) {
-                counts.push_back(run.particle_count(i));
-            }
-        }
-        const auto& times = run.times();
-        const char* dialect = c.dialect == Dialect::gold ? "EnSight Gold" : "EnSight 6";
+        const auto summary = summarise(run);
         if (*json) {
-            nlohmann::json j;
-            j["case"] = *path;
-            j["format"] = dialect;
-            j["encoding"] = encoding_words(run);
-            j["steps"] = times.size();
-            j["times"] = times;
-            for (const auto& p : parts) {
-                j["parts"].push_back({{"number", p.number},
-                                      {"name", p.name},
-                                      {"nodes", p.nodes},
-                                      {"elements", p.elements}});
-            }
-            if (first.geometry) {
-                j["unsupported_parts"] = first.geometry->unsupported_parts;
-            }
-            j["particle_counts"] = counts;
-            j["particles"] =
-                part_particles ? part_particles->json() : nlohmann::json{{"source", "measured"}};
-            for (const auto& v : c.variables) {
-                j["variables"].push_back({{"name", v.name},
-                                          {"location", location_words(v.location)},
-                                          {"shape", shape_words(v.shape)}});
-            }
-            j["notes"] = c.notes;
-            fmt::print("{}\n", j.dump(2));
-            return kOk;
-        }
-        fmt::print("{}: {}, {}\n", *path, dialect, encoding_words(run));
-        fmt::print("  steps      {}, t = {} .. {}\n", times.size(), times.front(), times.back());
-        for (const auto& p : parts) {
-            std::string elements;
-            for (const auto& [type, n] : p.elements) {
-                elements += fmt::format(" {} {}", n, type);
-            }
-            fmt::print("  part {:<5} {:<24} {:>8} nodes,{}\n", p.number, p.name, p.nodes, elements);
-        }
-        if (first.geometry) {
-            for (const auto& name : first.geometry->unsupported_parts) {
-                fmt::print("  part       {} (structured block: not read)\n", name);
-            }
-        }
-        if (!counts.empty()) {
-            const auto [lo, hi] = std::minmax_element(counts.begin(), counts.end());
-            fmt::print("  particles  {} to {} per step\n", *lo, *hi);
-        }
-        if (part_particles) {
-            fmt::print("  particles  {}\n", part_particles->words());
-        }
-        for (const auto& v : c.variables) {
-            fmt::print("  variable   {} {} {}\n", shape_words(v.shape), location_words(v.location),
-                       v.name);
-        }
-        for (const auto& n : c.notes) {
-            fmt::print("  note       {}\n", n);
+            print_case_json(*path, run, summary);
+        } else {
+            print_case_text(*path, run, summary);
         }
         return kOk;
     };

@@ -5,10 +5,14 @@ add_library(granary_generate
     ribbon_blender.cpp
     conveyor.cpp
     spouted_bed.cpp
+    dem_neighbours.cpp
+    soft_sphere_dem.cpp
+    drum_fill.cpp
+    rotating_drum.cpp
     case_registry.cpp
     run_writer.cpp
 )
 add_library(granary::generate ALIAS granary_generate)
 target_include_directories(granary_generate PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(granary_generate PUBLIC granary_core granary_formats glm::glm)
+target_link_libraries(granary_generate PUBLIC granary_core granary_formats glm::glm PRIVATE TBB::tbb)
 granary_target_warnings(granary_generate)

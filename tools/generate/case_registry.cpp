@@ -8,6 +8,7 @@
 #include "tools/generate/conveyor.h"
 #include "tools/generate/dem_case.h"
 #include "tools/generate/ribbon_blender.h"
+#include "tools/generate/rotating_drum.h"
 #include "tools/generate/spouted_bed.h"
 
 namespace granary::generate {
@@ -23,10 +24,11 @@ std::unique_ptr<DemCase> make(const CaseParameters& p) {
     return std::make_unique<T>(p);
 }
 
-constexpr std::array<CaseEntry, 3> kCases{{
+constexpr std::array<CaseEntry, 4> kCases{{
     {"ribbon-blender", &make<RibbonBlender>},
     {"conveyor", &make<Conveyor>},
     {"spouted-bed", &make<SpoutedBed>},
+    {"rotating-drum", &make<RotatingDrum>},
 }};
 
 }  // namespace

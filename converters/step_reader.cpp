@@ -161,6 +161,7 @@ void StepReader::resume_tracking(const store::Store& s) {
     const auto last = s.read_step(m.steps.size() - 1);
     const auto names = s.attribute_names({});
     std::vector<int> components;
+    components.reserve(names.size());
     for (const auto& n : names) {
         components.push_back(m.attribute(n)->components);
     }

@@ -43,9 +43,10 @@ std::int32_t true_id(int k) {
     return 3 * k + 1;
 }
 std::array<float, 3> position(std::int32_t id, int step) {
+    const std::int32_t row = id / 97;  // rows of 97 particles
     return {0.0625f * static_cast<float>(id % 97) + 0.25f * static_cast<float>(step),
             0.125f * static_cast<float>(id % 13) - 0.5f * static_cast<float>(step),
-            0.25f * static_cast<float>(id / 97)};
+            0.25f * static_cast<float>(row)};
 }
 constexpr std::array<float, 3> kVelocity = {0.5f, -1.0f, 0.0f};
 float radius(std::int32_t id) {

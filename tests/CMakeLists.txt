@@ -66,6 +66,9 @@ granary_add_test(conveyor_test LABELS unit
 granary_add_test(spouted_bed_test LABELS unit
     SOURCES generate/spouted_bed_test.cpp
     LIBS granary_generate granary_test_support)
+granary_add_test(rotating_drum_test LABELS unit
+    SOURCES generate/rotating_drum_test.cpp
+    LIBS granary_generate granary_test_support)
 granary_add_test(run_writer_test LABELS unit
     SOURCES generate/run_writer_test.cpp
     LIBS granary_generate granary_test_support)

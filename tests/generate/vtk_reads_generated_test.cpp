@@ -64,6 +64,9 @@ std::string label(const Variant& v) {
 }
 
 std::int64_t small_count(const std::string& name) {
+    if (name == "rotating-drum") {
+        return 300;  // a DEM run: its warm-up is the cost, not the writing
+    }
     return name == "spouted-bed" ? 2000 : 3000;
 }
 
@@ -336,7 +339,7 @@ TEST_P(Ensight6FortranBytes, MatchTheAnalyticTruth) {
 // VTK 9.1 reads every variant but Fortran binary EnSight 6.
 std::vector<Variant> variants(bool vtk_readable) {
     std::vector<Variant> out;
-    for (const char* name : {"ribbon-blender", "conveyor", "spouted-bed"}) {
+    for (const char* name : {"ribbon-blender", "conveyor", "spouted-bed", "rotating-drum"}) {
         for (const auto d : {Dialect::ensight6, Dialect::gold}) {
             if (vtk_readable) {
                 out.push_back({name, d, Encoding::ascii, ByteOrder::little});

@@ -107,9 +107,10 @@ TEST(RotatingDrum, FlowingSpheresChangeSpeedWithinOneFrame) {
         const double n = static_cast<double>(moving.size());
         const double speed_share = static_cast<double>(speed_jumps) / n;
         const double velocity_share = static_cast<double>(velocity_jumps) / n;
-        std::printf("dt %.2f s: %zu flowing; speed changed >= 50 %%: %.1f %%, velocity changed "
-                    ">= 50 %% of the speed: %.1f %%; farthest move %.1f radii\n",
-                    dt, moving.size(), 100.0 * speed_share, 100.0 * velocity_share, farthest);
+        std::printf(
+            "dt %.2f s: %zu flowing; speed changed >= 50 %%: %.1f %%, velocity changed "
+            ">= 50 %% of the speed: %.1f %%; farthest move %.1f radii\n",
+            dt, moving.size(), 100.0 * speed_share, 100.0 * velocity_share, farthest);
         RecordProperty(fmt::format("speed_share_dt{:.2f}", dt), fmt::format("{:.3f}", speed_share));
         RecordProperty(fmt::format("velocity_share_dt{:.2f}", dt),
                        fmt::format("{:.3f}", velocity_share));
@@ -134,8 +135,8 @@ TEST(RotatingDrum, StaysInsideWithSmallOverlapsAndBoundedEnergy) {
         for (std::size_t i = 0; i < s.size(); ++i) {
             const glm::dvec3 p = s.position[i];
             const double r = s.radius[i];
-            const double out = std::max({std::hypot(p.x, p.z) + r - d.drum_radius(), r - p.y,
-                                         p.y + r - d.drum_length()});
+            const double out = std::max(
+                {std::hypot(p.x, p.z) + r - d.drum_radius(), r - p.y, p.y + r - d.drum_length()});
             worst_wall = std::max(worst_wall, out / r);
             const double m = kDensity * 4.0 / 3.0 * std::numbers::pi * r * r * r;
             energy += 0.5 * m * glm::dot(s.velocity[i], s.velocity[i]);
@@ -147,8 +148,8 @@ TEST(RotatingDrum, StaysInsideWithSmallOverlapsAndBoundedEnergy) {
         // Every pair (n² is cheap at this size), against the smaller radius.
         for (std::size_t i = 0; i < s.size(); ++i) {
             for (std::size_t j = i + 1; j < s.size(); ++j) {
-                const double gap = glm::length(s.position[i] - s.position[j]) - s.radius[i] -
-                                   s.radius[j];
+                const double gap =
+                    glm::length(s.position[i] - s.position[j]) - s.radius[i] - s.radius[j];
                 worst_pair = std::max(worst_pair, -gap / std::min(s.radius[i], s.radius[j]));
             }
         }
@@ -157,9 +158,10 @@ TEST(RotatingDrum, StaysInsideWithSmallOverlapsAndBoundedEnergy) {
     EXPECT_LT(worst_wall, 0.05);
     RecordProperty("worst_wall_overlap_over_radius", fmt::format("{:.4f}", worst_wall));
     RecordProperty("worst_pair_overlap_over_smaller_radius", fmt::format("{:.4f}", worst_pair));
-    std::printf("worst overlap: %.2f %% of the smaller radius between spheres, %.2f %% of the "
-                "radius at the walls\n",
-                100.0 * worst_pair, 100.0 * worst_wall);
+    std::printf(
+        "worst overlap: %.2f %% of the smaller radius between spheres, %.2f %% of the "
+        "radius at the walls\n",
+        100.0 * worst_pair, 100.0 * worst_wall);
 }
 
 TEST(RotatingDrum, APassiveRegionTurnsWithTheDrumUnderAFlowingLayer) {
@@ -205,9 +207,10 @@ TEST(RotatingDrum, APassiveRegionTurnsWithTheDrumUnderAFlowingLayer) {
     }
     depth /= static_cast<double>(fastest);
     speed /= static_cast<double>(fastest);
-    std::printf("bed angle %.1f°, bottom layer at %.2f of the wall speed, fastest 2 %% at %.2f "
-                "wall speeds, %.2f of the bed depth below the surface\n",
-                d.bed_angle() * 180.0 / std::numbers::pi, along, speed / wall, depth);
+    std::printf(
+        "bed angle %.1f°, bottom layer at %.2f of the wall speed, fastest 2 %% at %.2f "
+        "wall speeds, %.2f of the bed depth below the surface\n",
+        d.bed_angle() * 180.0 / std::numbers::pi, along, speed / wall, depth);
     EXPECT_GT(speed, 1.5 * wall);
     EXPECT_LT(depth, 0.25);
     RecordProperty("fastest_speed_over_wall", fmt::format("{:.2f}", speed / wall));
@@ -250,9 +253,8 @@ TEST(RotatingDrum, SurfacesTurnWithTheDrum) {
     // Quads face out of the drum, and the end discs face out along ∓y.
     for (const auto& surface : s0) {
         for (std::size_t e = 0; e < surface.element_count(); ++e) {
-            const std::int32_t* c = &surface.connectivity[surface.type == ensight::ElementType::quad4
-                                                              ? 4 * e
-                                                              : 3 * e];
+            const std::int32_t* c =
+                &surface.connectivity[surface.type == ensight::ElementType::quad4 ? 4 * e : 3 * e];
             const glm::dvec3 p0 = surface.nodes[static_cast<std::size_t>(c[0])];
             const glm::dvec3 p1 = surface.nodes[static_cast<std::size_t>(c[1])];
             const glm::dvec3 p2 = surface.nodes[static_cast<std::size_t>(c[2])];

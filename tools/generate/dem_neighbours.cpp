@@ -13,8 +13,7 @@ namespace {
 // sort: cell c holds order[start[c] .. start[c + 1]), in ascending particle index.
 class CellGrid {
   public:
-    CellGrid(const std::vector<glm::dvec3>& position, double reach, const Box& box)
-        : lo_(box.lo) {
+    CellGrid(const std::vector<glm::dvec3>& position, double reach, const Box& box) : lo_(box.lo) {
         for (int a = 0; a < 3; ++a) {
             const double extent = std::max(box.hi[a] - box.lo[a], reach);
             dims_[a] = std::max(1, static_cast<int>(std::floor(extent / reach)));

@@ -68,10 +68,10 @@ Bed draw_bed(std::int64_t n, std::uint64_t seed) {
     std::int64_t placed = 0;
     for (std::size_t c = 0; c < kSizes.size(); ++c) {
         const bool last = c + 1 == kSizes.size();
-        const auto count = last ? n - placed
-                                : std::min(n - placed, static_cast<std::int64_t>(std::llround(
-                                                           kSizes[c].share *
-                                                           static_cast<double>(n))));
+        const auto count =
+            last ? n - placed
+                 : std::min(n - placed, static_cast<std::int64_t>(std::llround(
+                                            kSizes[c].share * static_cast<double>(n))));
         for (std::int64_t k = 0; k < count; ++k) {
             bed.radius.push_back(kSizes[c].radius);
             bed.material.push_back(kSizes[c].material);
@@ -132,9 +132,10 @@ std::vector<glm::dvec3> lattice_fill(const Bed& bed, double radius, double lengt
             return centres;
         }
     }
-    throw ValueError(fmt::format("rotating-drum: the drum holds too few starting sites ({}) for "
-                                 "{} spheres",
-                                 sites.size(), bed.radius.size()));
+    throw ValueError(
+        fmt::format("rotating-drum: the drum holds too few starting sites ({}) for "
+                    "{} spheres",
+                    sites.size(), bed.radius.size()));
 }
 
 }  // namespace granary::generate::drum

@@ -78,8 +78,7 @@ double centre_of_mass_angle(const dem::Spheres& s) {
 
 // Runs until the bed angle is steady; returns the simulated time.
 double warm_up(dem::SoftSphereDem& run) {
-    const auto chunk =
-        static_cast<std::int64_t>(std::llround(kWarmUpChunk / run.settings().step));
+    const auto chunk = static_cast<std::int64_t>(std::llround(kWarmUpChunk / run.settings().step));
     const double chunk_time = static_cast<double>(chunk) * run.settings().step;
     double elapsed = 0.0;
     double angle = centre_of_mass_angle(run.spheres());
@@ -168,8 +167,8 @@ struct RotatingDrum::Impl {
 RotatingDrum::RotatingDrum(const CaseParameters& parameters) : impl_(std::make_unique<Impl>()) {
     const std::int64_t n = parameters.particles == 0 ? kDefaultParticles : parameters.particles;
     if (n < kMinParticles || n > kMaxParticles) {
-        throw ValueError(fmt::format("rotating-drum: use {} to {} particles, not {}",
-                                     kMinParticles, kMaxParticles, n));
+        throw ValueError(fmt::format("rotating-drum: use {} to {} particles, not {}", kMinParticles,
+                                     kMaxParticles, n));
     }
     const auto bed = drum::draw_bed(n, parameters.seed);
     impl_->settings = settings_for(bed, n);
@@ -189,8 +188,7 @@ RotatingDrum& RotatingDrum::operator=(RotatingDrum&&) noexcept = default;
 std::string RotatingDrum::description() const {
     const auto& d = impl_->settings.drum;
     return fmt::format("rotating drum: {} spheres 1-2 mm, R {:.0f} mm, L {:.0f} mm, {:.2f} rad/s",
-                       impl_->material.size(), d.radius * 1e3, d.length * 1e3,
-                       d.angular_velocity);
+                       impl_->material.size(), d.radius * 1e3, d.length * 1e3, d.angular_velocity);
 }
 
 ParticleState RotatingDrum::particles(double t) const {

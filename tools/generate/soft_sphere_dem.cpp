@@ -214,8 +214,8 @@ void SoftSphereDem::gather(std::size_t i) {
     for (std::size_t k = begin; k < end; ++k) {
         const auto pair = static_cast<std::size_t>(incident_[k]);
         // The stored force acts on the pair's first sphere; the second feels it reversed.
-        f += pairs_[pair].i == static_cast<std::int32_t>(i) ? pair_force_[pair]
-                                                             : -pair_force_[pair];
+        f +=
+            pairs_[pair].i == static_cast<std::int32_t>(i) ? pair_force_[pair] : -pair_force_[pair];
         arm += pair_arm_[pair];
     }
     force_[i] = f;

@@ -1,6 +1,7 @@
 #pragma once
 // Persistent particle IDs for runs whose files carry none (or carry only file-order numbers):
-// each step's particles are matched one-to-one with the previous step's by predicted position.
+// each step's particles are linked one-to-one with the previous step's, optimally over all
+// candidate links near their predicted positions.
 
 #include <cstddef>
 #include <cstdint>
@@ -14,15 +15,26 @@ namespace detail {
 struct TrackerWorkspace;  // buffers kept between calls, defined in particle_tracker.cpp
 }  // namespace detail
 
-/// How far a particle may lie from where it was predicted and still be linked.
+/// How the tracker scores and gates candidate links (particle_tracker.cpp says how).
 struct TrackerOptions {
-    /// A previous-step particle and a next-step one are linked when the next one lies within
-    /// search_fraction × (the previous particle's radius) of the predicted position x + v·dt,
-    /// v the mean of the two particles' velocities (one step's alone if only it has them; x
-    /// itself without velocities).
-    double search_fraction = 0.5;
-    /// The absolute search radius (m) used when the previous step has no radii.
+    /// A previous-step particle and a next-step one may be linked when the next one's
+    /// back-prediction x1 − v1·dt/2 lies within search_fraction × (the previous particle's
+    /// radius) of the previous one's forward prediction x0 + v0·dt/2 (one step's velocity alone
+    /// takes the whole dt; without velocities, the positions). Real collisional flow misses the
+    /// trapezoid prediction by up to ~7 radii (the chute run), hence the wide gate: the linking
+    /// is optimal over all candidates, so a wide gate costs search time, not accuracy.
+    double search_fraction = 8.0;
+    /// The absolute gate (m) used when the previous step has no radii.
     double search_radius = 0.0;
+    /// Candidates kept per previous-step particle, nearest first.
+    std::size_t candidates = 6;
+    /// Weights of the velocity and angular-velocity changes in a link's cost, relative to the
+    /// prediction miss, each scaled by the mean sizes the previous step's links had.
+    double velocity_weight = 0.3;
+    double spin_weight = 0.3;
+    /// The velocity-jump pass links what is left within jump_fraction × radius of the segment
+    /// between v0·dt and v1·dt.
+    double jump_fraction = 1.0;
 };
 
 /// One step's particles, in file order. The spans need only stay valid during the call.
@@ -41,7 +53,7 @@ struct StepParticles {
 struct TrackingStats {
     /// Next-step particles that kept the ID of a previous-step one.
     std::size_t linked = 0;
-    /// Links made although a second candidate lay within the search radius of either end.
+    /// Links whose chance of being wrong (see expected_wrong) is 1 % or more.
     std::size_t ambiguous = 0;
     /// Next-step particles with no predecessor (on the first call: every particle).
     std::size_t born = 0;
@@ -50,6 +62,13 @@ struct TrackingStats {
     /// Links (counted in `linked` too) found only by allowing the velocity to jump within the
     /// step, as at an impact: the displacement lies between the two steps' velocities × dt.
     std::size_t velocity_jumps = 0;
+    /// The expected number of wrong links among `linked`: the sum over links of the chance
+    /// that the best linking without the link is the true one, from its regret (how much
+    /// more that linking costs) and the spread of the links' own costs.
+    double expected_wrong = 0.0;
+
+    /// 1 − expected_wrong / linked (1 without links).
+    [[nodiscard]] double estimated_accuracy() const;
 
     TrackingStats& operator+=(const TrackingStats& other);
 };
@@ -83,6 +102,13 @@ class ParticleTracker {
     [[nodiscard]] const TrackingStats& last_stats() const { return last_; }
 
   private:
+    /// Puts the next step in cell order into the workspace (the grid over its predictions).
+    void sort_next_step(const StepParticles& step, double dt);
+    /// Links the kept previous step to the sorted next one, into the workspace's links.
+    TrackingStats link_steps(double dt);
+    /// Makes the next step the kept one.
+    void commit(std::uint64_t next_id, const TrackingStats& stats);
+
     TrackerOptions options_;
     std::uint64_t next_id_ = 1;
     // The previous step, copied (the caller's spans end with the call) in grid-cell order, so
@@ -90,6 +116,8 @@ class ParticleTracker {
     std::vector<float> xyz_;
     std::vector<float> velocity_;
     std::vector<float> radius_;
+    std::vector<float> angular_velocity_;
+    std::vector<float> kind_;
     std::vector<std::uint64_t> ids_;
     TrackingStats total_;
     TrackingStats last_;

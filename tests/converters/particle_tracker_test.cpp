@@ -53,7 +53,7 @@ struct HandStep {
             velocity.insert(velocity.end(), {v, 0.0F, 0.0F});
         }
     }
-    [[nodiscard]] StepParticles view() const { return {xyz, velocity, radius}; }
+    [[nodiscard]] StepParticles view() const { return {xyz, velocity, radius, {}, {}}; }
 };
 
 TEST(ParticleTracker, FirstStepIsNumberedOneToN) {
@@ -97,7 +97,8 @@ TEST(ParticleTracker, AnAppearingParticleGetsTheNextNewIdAndIdsAreNeverReused) {
 }
 
 TEST(ParticleTracker, MatchingIsOneToOneWhenCandidatesCompete) {
-    // Search radius 0.05: two previous particles reach one next particle; the nearer wins.
+    // Two previous particles reach one next particle; the nearer wins, and the link is
+    // ambiguous: the other lies only 0.02 farther (a fifth of a radius).
     ParticleTracker tracker;
     tracker.next(HandStep({0.0F, 0.04F}, {}, 0.1F).view(), 0.0);
     EXPECT_EQ(tracker.next(HandStep({0.03F}, {}, 0.1F).view(), 0.1), (Ids{2}));
@@ -121,23 +122,23 @@ TEST(ParticleTracker, ZeroVelocityAndNoVelocityMatchByPositionAlone) {
     ParticleTracker absolute({.search_fraction = 0.5, .search_radius = 0.015});
     const std::vector<float> a{0.0F, 0.0F, 0.0F, 1.0F, 0.0F, 0.0F};
     const std::vector<float> b{1.01F, 0.0F, 0.0F, 0.0F, 0.02F, 0.0F};
-    absolute.next({a, {}, {}}, 0.0);
-    EXPECT_EQ(absolute.next({b, {}, {}}, 0.1), (Ids{2, 3}));
+    absolute.next({a, {}, {}, {}, {}}, 0.0);
+    EXPECT_EQ(absolute.next({b, {}, {}, {}, {}}, 0.1), (Ids{2, 3}));
     EXPECT_EQ(absolute.last_stats().ended, 1u);
 }
 
 TEST(ParticleTracker, AVelocityJumpWithinTheStepIsStillLinked) {
     // Falling at 2 m/s, the sphere lands 2 ms into a 10 ms step and stops: the trapezoid
-    // prediction is 6 mm off (search radius 2.5 mm), but the displacement lies between
-    // v0·dt and v1·dt.
-    ParticleTracker tracker;
+    // prediction is 6 mm off (the gate here one radius, 5 mm), but the displacement lies
+    // between v0·dt and v1·dt.
+    ParticleTracker tracker({.search_fraction = 1.0});
     const std::vector<float> x0{0.0F, 0.0F, 0.004F, 0.1F, 0.0F, 0.0F};
     const std::vector<float> v0{0.0F, 0.0F, -2.0F, 0.0F, 0.0F, 0.0F};
     const std::vector<float> x1{0.1F, 0.0F, 0.0F, 0.0F, 0.0F, 0.0F};
     const std::vector<float> v1(6, 0.0F);
     const std::vector<float> r(2, 0.005F);
-    tracker.next({x0, v0, r}, 0.0);
-    EXPECT_EQ(tracker.next({x1, v1, r}, 0.01), (Ids{2, 1}));
+    tracker.next({x0, v0, r, {}, {}}, 0.0);
+    EXPECT_EQ(tracker.next({x1, v1, r, {}, {}}, 0.01), (Ids{2, 1}));
     EXPECT_EQ(tracker.last_stats().linked, 2u);
     EXPECT_EQ(tracker.last_stats().velocity_jumps, 1u);
 }
@@ -153,19 +154,19 @@ TEST(ParticleTracker, RejectsInconsistentInputAndStaysAsItWas) {
     const std::vector<float> six(6, 0.0F);
     const std::vector<float> one(1, 0.1F);
     const std::vector<float> two(2, 0.1F);
-    EXPECT_THROW(tracker.next({four, {}, {}}, 0.1), ValueError);
-    EXPECT_THROW(tracker.next({six, four, two}, 0.1), ValueError);
-    EXPECT_THROW(tracker.next({six, six, one}, 0.1), ValueError);
+    EXPECT_THROW(tracker.next({four, {}, {}, {}, {}}, 0.1), ValueError);
+    EXPECT_THROW(tracker.next({six, four, two, {}, {}}, 0.1), ValueError);
+    EXPECT_THROW(tracker.next({six, six, one, {}, {}}, 0.1), ValueError);
     // No radii and no absolute search radius.
-    EXPECT_THROW(tracker.next({six, six, {}}, 0.1), ValueError);
+    EXPECT_THROW(tracker.next({six, six, {}, {}, {}}, 0.1), ValueError);
     EXPECT_THROW(tracker.next(good.view(), std::nan("")), ValueError);
     std::vector<float> bad = good.xyz;
     bad[4] = std::nanf("");
-    EXPECT_THROW(tracker.next({bad, good.velocity, good.radius}, 0.1), ValueError);
+    EXPECT_THROW(tracker.next({bad, good.velocity, good.radius, {}, {}}, 0.1), ValueError);
     const std::vector<float> negative{0.1F, -0.1F};
-    EXPECT_THROW(tracker.next({good.xyz, good.velocity, negative}, 0.1), ValueError);
+    EXPECT_THROW(tracker.next({good.xyz, good.velocity, negative, {}, {}}, 0.1), ValueError);
     try {
-        tracker.next({four, {}, {}}, 0.1);
+        tracker.next({four, {}, {}, {}, {}}, 0.1);
     } catch (const ValueError& e) {
         EXPECT_NE(std::string(e.what()).find("xyz holds 4 values"), std::string::npos) << e.what();
     }
@@ -210,9 +211,9 @@ TEST(ParticleTracker, LinksEveryParticleOfALargeAcceleratingCloud) {
         }
     }
     ParticleTracker tracker;
-    tracker.next({x0, v0, radius}, 0.0);
+    tracker.next({x0, v0, radius, {}, {}}, 0.0);
     const auto start = std::chrono::steady_clock::now();
-    const auto ids = tracker.next({x1, v1, radius}, dt);
+    const auto ids = tracker.next({x1, v1, radius, {}, {}}, dt);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::size_t recovered = 0;
@@ -239,12 +240,12 @@ TEST(ParticleTracker, AWrongTimeStepEndsEveryMovingParticleQuickly) {
     }
     const std::vector<float> radius(n, 0.003F);
     ParticleTracker tracker;
-    tracker.next({xyz, velocity, radius}, 0.0);
+    tracker.next({xyz, velocity, radius, {}, {}}, 0.0);
     for (std::size_t i = 0; i < n; ++i) {
         xyz[3 * i] += 0.01F;  // moved 10 ms at 1 m/s
     }
     log::set_level(log::Level::error);  // the warning is expected
-    tracker.next({xyz, velocity, radius}, 10.0);
+    tracker.next({xyz, velocity, radius, {}, {}}, 10.0);
     log::set_level(log::Level::info);
     EXPECT_EQ(tracker.last_stats().linked, 0u);
     EXPECT_EQ(tracker.last_stats().velocity_jumps, 0u);
@@ -325,7 +326,7 @@ Recovery track_generated(const std::string& name, std::int64_t particles, int st
         const double dt = step == 0 ? 0.0 : run.times()[step] - run.times()[step - 1];
         const auto t0 = std::chrono::steady_clock::now();
         const auto ids =
-            tracker.next({p.xyz, variable(data, "velocity"), variable(data, "radius")}, dt);
+            tracker.next({p.xyz, variable(data, "velocity"), variable(data, "radius"), {}, {}}, dt);
         result.track_seconds +=
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         EXPECT_EQ(ids.size(), p.count());

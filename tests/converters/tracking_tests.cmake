@@ -2,3 +2,8 @@
 granary_add_test(particle_tracker_test LABELS unit
     SOURCES converters/particle_tracker_test.cpp
     LIBS granary_tracking granary_formats granary_generate granary_test_support)
+
+# The optimal linking, checked against an exhaustive search of small problems.
+granary_add_test(sparse_assignment_test LABELS unit
+    SOURCES converters/sparse_assignment_test.cpp
+    LIBS granary_tracking)

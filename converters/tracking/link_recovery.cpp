@@ -7,8 +7,7 @@
 namespace granary::tracking {
 
 double LinkRecovery::rate() const {
-    return true_links == 0 ? 1.0
-                           : static_cast<double>(recovered) / static_cast<double>(true_links);
+    return true_links == 0 ? 1.0 : static_cast<double>(recovered) / static_cast<double>(true_links);
 }
 
 void LinkScorer::add_step(std::span<const std::int64_t> truth,

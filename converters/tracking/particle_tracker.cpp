@@ -21,8 +21,10 @@
 // 5. Velocity jumps (jump_candidates.cpp): particles still unlinked are linked once more where
 //    the displacement lies near the segment [v0·dt, v1·dt] (an impact within the step).
 // 6. Confidence: each link's regret (how much more the best linking without it costs) gives
-//    the chance that the alternative is the true one, under a Gaussian model whose spread is
-//    the links' own mean cost; the sum is expected_wrong, links at 1 % or more are ambiguous.
+//    the chance that the alternative is the true one, under misses distributed as Student's t
+//    (heavy tails: collisions) whose scale is the links' own mean cost; the sum is
+//    expected_wrong, links at 1 % or more are ambiguous. Measured against the truth: 54
+//    expected for 68 wrong on the real chute run, 3.7 for 0 on the generated drum.
 //
 // Speed: the grid is a list of cells sorted by key, and the tracker keeps the previous step in
 // cell order, so that memory is read nearly in sequence however the files shuffle the
@@ -70,6 +72,8 @@ constexpr double kUnlinkedCost = 1.0;
 // Regrets are searched up to the one that makes a link this unlikely to be wrong.
 constexpr double kNegligibleChance = 1e-6;
 constexpr double kAmbiguousChance = 0.01;
+// The degrees of freedom of the misses' t distribution in the confidence estimate.
+constexpr double kTailFreedom = 6.0;  // measured: chute 54 expected wrong for 68 true
 
 Vec vec_at(std::span<const float> values, std::size_t i) {
     return {values[3 * i], values[3 * i + 1], values[3 * i + 2]};
@@ -185,10 +189,29 @@ TermMeans measure_links(const StepPair& p, const std::vector<Point>& ahead,
     return m;
 }
 
+/// The cost of row r's link in `costs`.
+double link_cost(const SparseCosts& costs, std::size_t r, std::uint32_t column) {
+    for (auto e = costs.row_begin[r]; e != costs.row_begin[r + 1]; ++e) {
+        if (costs.column[e] == column) {
+            return costs.cost[e];
+        }
+    }
+    return 0.0;
+}
+
+/// The chance that a link of cost c, whose best alternative costs `regret` more, is the wrong
+/// one, under misses distributed as Student's t with kTailFreedom degrees of freedom (heavy
+/// tails: a collision now and then throws a prediction far off) and scale `variance`.
+double chance_wrong(double c, double regret, double variance) {
+    const double nu = kTailFreedom;
+    const double ratio = (1.0 + (c + regret) / (nu * variance)) / (1.0 + c / (nu * variance));
+    return 1.0 / (1.0 + std::pow(ratio, (nu + 3.0) / 2.0));
+}
+
 /// Adds each link's chance of being wrong to stats.expected_wrong and counts the ambiguous.
 void estimate_confidence(const SparseCosts& costs, const Assignment& a, const TermMeans& links,
                          const PairScoring& s, TrackingStats& stats) {
-    // Gaussian misses: a cost is a sum of squares with this variance per degree of freedom.
+    // The scale of a cost per degree of freedom, from the links' mean.
     const int freedom = 3 + (s.velocity_weight > 0.0 ? 3 : 0) + (s.spin_weight > 0.0 ? 3 : 0);
     const double mean_cost =
         links.miss + s.velocity_weight * links.velocity + s.spin_weight * links.spin;
@@ -196,13 +219,16 @@ void estimate_confidence(const SparseCosts& costs, const Assignment& a, const Te
     // exact links must not make every near rival negligible.
     const double floor = 0.1 / s.search_fraction;
     const double variance = std::max(mean_cost / freedom, floor * floor);
-    const double limit = 2.0 * variance * std::log(1.0 / kNegligibleChance);
+    // Beyond this regret even a link of cost 0 is negligibly likely to be wrong.
+    const double limit = kTailFreedom * variance *
+                         (std::pow(1.0 / kNegligibleChance, 2.0 / (kTailFreedom + 3.0)) - 1.0);
     const auto regrets = link_regrets(costs, a, kUnlinkedCost, limit);
     for (std::size_t r = 0; r < regrets.size(); ++r) {
-        if (a.column_of_row[r] == kUnlinked || regrets[r] >= limit) {
+        const auto column = a.column_of_row[r];
+        if (column == kUnlinked || regrets[r] >= limit) {
             continue;
         }
-        const double chance = 1.0 / (1.0 + std::exp(regrets[r] / (2.0 * variance)));
+        const double chance = chance_wrong(link_cost(costs, r, column), regrets[r], variance);
         stats.expected_wrong += chance;
         stats.ambiguous += chance >= kAmbiguousChance ? 1 : 0;
     }

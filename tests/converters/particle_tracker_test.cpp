@@ -13,10 +13,12 @@
 #include <string>
 #include <vector>
 
+#include "converters/tracking/link_recovery.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "formats/ensight/ensight_run.h"
 #include "tests/support/scratch.h"
+#include "tests/support/skip_policy.h"
 #include "tools/generate/dem_case.h"
 #include "tools/generate/run_writer.h"
 
@@ -255,21 +257,10 @@ TEST(ParticleTracker, AWrongTimeStepEndsEveryMovingParticleQuickly) {
 // ---- Generated runs with their true IDs hidden ----------------------------------------------
 
 /// How well the tracker recovered a run's true identities.
-struct Recovery {
-    std::size_t true_links = 0;  ///< particles present in two consecutive steps
-    std::size_t recovered = 0;   ///< of those, given the same tracker ID in both
-    /// Particles given a tracker ID that a different true particle held in the step before: a
-    /// newcomer continuing a particle that left, or two particles' lines swapped.
-    std::size_t false_links = 0;
-    std::size_t true_born = 0;  ///< after the first step
-    std::size_t true_ended = 0;
+struct Recovery : LinkRecovery {
     std::size_t particles = 0;  ///< in the first step
     double track_seconds = 0.0;
     TrackingStats stats;  ///< the tracker's, without the first step
-
-    [[nodiscard]] double rate() const {
-        return static_cast<double>(recovered) / static_cast<double>(true_links);
-    }
 };
 
 const std::vector<float>& variable(const ensight::StepData& data, const std::string& name) {
@@ -283,21 +274,67 @@ const std::vector<float>& variable(const ensight::StepData& data, const std::str
     return none;
 }
 
-/// Particles of this step (true ID → tracker ID) whose tracker ID belonged to another true
-/// particle in the previous step (`owner`: tracker ID → true ID).
-std::size_t count_false_links(const std::map<std::int32_t, std::uint64_t>& now,
-                              const std::map<std::uint64_t, std::int32_t>& owner) {
-    std::size_t false_links = 0;
-    for (const auto& [truth, id] : now) {
-        const auto was = owner.find(id);
-        false_links += was != owner.end() && was->second != truth ? 1 : 0;
+/// Checks the tracker's promises on one step's IDs: none given twice, none reused after it
+/// ended, new ones above every ID given before.
+class IdPromises {
+  public:
+    void check(const std::vector<std::uint64_t>& ids) {
+        std::set<std::uint64_t> used;
+        for (const auto id : ids) {
+            EXPECT_TRUE(used.insert(id).second) << "ID " << id << " given twice";
+            EXPECT_FALSE(retired_.contains(id)) << "ID " << id << " reused";
+            highest_ = std::max(highest_, id);
+        }
+        for (const auto id : before_) {
+            if (!used.contains(id)) {
+                retired_.insert(id);
+            }
+        }
+        before_ = std::move(used);
     }
-    return false_links;
+    [[nodiscard]] std::uint64_t highest() const { return highest_; }
+
+  private:
+    std::set<std::uint64_t> before_;
+    std::set<std::uint64_t> retired_;
+    std::uint64_t highest_ = 0;
+};
+
+/// Tracks `steps(step) → (StepParticles, true IDs)` over `count` steps `times` apart and scores
+/// the tracker against the true IDs it was not shown.
+template <typename StepAt>
+Recovery track_and_score(std::size_t count, const std::vector<double>& times, StepAt&& step_at) {
+    Recovery result;
+    ParticleTracker tracker;
+    LinkScorer scorer;
+    IdPromises promises;
+    for (std::size_t step = 0; step < count; ++step) {
+        std::vector<std::int64_t> truth;
+        const auto particles = step_at(step, truth);
+        const double dt = step == 0 ? 0.0 : times[step] - times[step - 1];
+        const auto t0 = std::chrono::steady_clock::now();
+        const auto ids = tracker.next(particles, dt);
+        result.track_seconds +=
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        EXPECT_EQ(ids.size(), truth.size());
+        promises.check(ids);
+        scorer.add_step(truth, ids);
+        if (step == 0) {
+            result.particles = ids.size();
+        } else {
+            result.stats += tracker.last_stats();
+        }
+    }
+    EXPECT_EQ(promises.highest(), tracker.stats().born);
+    static_cast<LinkRecovery&>(result) = scorer.result();
+    return result;
 }
 
 /// Writes `name` with shuffled file order and true IDs, then tracks it from xyz, velocity and
-/// radius alone and scores the tracker against the IDs it was not shown.
-Recovery track_generated(const std::string& name, std::int64_t particles, int steps) {
+/// radius (and angular velocity and material where `everything`) and scores the tracker
+/// against the IDs it was not shown.
+Recovery track_generated(const std::string& name, std::int64_t particles, int steps,
+                         double dt = 0.0, bool everything = false) {
     const fs::path dir = granary::testing::scratch_path(name);
     fs::create_directories(dir);
     const auto dem = generate::make_case(name, {particles, 3});
@@ -306,74 +343,27 @@ Recovery track_generated(const std::string& name, std::int64_t particles, int st
     options.shuffle = true;
     options.particle_ids = true;
     options.progress = false;
+    if (dt > 0.0) {
+        options.dt = dt;
+    }
     const auto summary = generate::write_run(*dem, dir, options);
     const auto run = ensight::EnsightRun::open(dir / summary.case_file);
 
     ensight::StepSelection selection;
     selection.geometry = false;
-    selection.variables = {"radius", "velocity"};
+    selection.variables = {"radius", "velocity", "angular_velocity", "material"};
     selection.all_variables = false;
-
-    Recovery result;
-    ParticleTracker tracker;
-    std::map<std::int32_t, std::uint64_t> before;  // true ID → tracker ID, previous step
-    std::map<std::uint64_t, std::int32_t> owner;   // tracker ID → true ID, previous step
-    std::set<std::uint64_t> retired;               // tracker IDs that have ended
-    std::uint64_t highest = 0;
-    for (std::size_t step = 0; step < run.step_count(); ++step) {
-        const auto data = run.load(step, selection);
-        const auto& p = *data.particles;
-        const double dt = step == 0 ? 0.0 : run.times()[step] - run.times()[step - 1];
-        const auto t0 = std::chrono::steady_clock::now();
-        const auto ids =
-            tracker.next({p.xyz, variable(data, "velocity"), variable(data, "radius"), {}, {}}, dt);
-        result.track_seconds +=
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        EXPECT_EQ(ids.size(), p.count());
-
-        std::map<std::int32_t, std::uint64_t> now;
-        std::set<std::uint64_t> used;
-        for (std::size_t k = 0; k < ids.size(); ++k) {
-            now[p.ids[k]] = ids[k];
-            EXPECT_TRUE(used.insert(ids[k]).second) << "ID " << ids[k] << " given twice";
-            EXPECT_FALSE(retired.contains(ids[k])) << "ID " << ids[k] << " reused";
-        }
-        if (step == 0) {
-            result.particles = ids.size();
-        } else {
-            std::size_t links = 0;
-            for (const auto& [truth, id] : now) {
-                const auto was = before.find(truth);
-                if (was == before.end()) {
-                    ++result.true_born;
-                    continue;
-                }
-                ++links;
-                result.recovered += was->second == id ? 1 : 0;
-            }
-            result.true_links += links;
-            result.true_ended += before.size() - links;
-            result.stats += tracker.last_stats();
-            result.false_links += count_false_links(now, owner);
-        }
-        // New IDs are above every ID given before; IDs that ended are never seen again.
-        for (const auto id : used) {
-            if (id > highest) {
-                highest = id;
-            }
-        }
-        for (const auto& [truth, id] : before) {
-            if (!used.contains(id)) {
-                retired.insert(id);
-            }
-        }
-        owner.clear();
-        for (const auto& [truth, id] : now) {
-            owner[id] = truth;
-        }
-        before = std::move(now);
-    }
-    EXPECT_EQ(highest, tracker.stats().born);
+    ensight::StepData data;
+    const auto result =
+        track_and_score(run.step_count(), run.times(), [&](std::size_t step, auto& truth) {
+            data = run.load(step, selection);
+            const auto& p = *data.particles;
+            truth.assign(p.ids.begin(), p.ids.end());
+            return StepParticles{
+                p.xyz, variable(data, "velocity"), variable(data, "radius"),
+                everything ? variable(data, "angular_velocity") : std::span<const float>{},
+                everything ? variable(data, "material") : std::span<const float>{}};
+        });
     fs::remove_all(dir);
     return result;
 }
@@ -427,6 +417,81 @@ TEST(ParticleTrackerOnGeneratedRuns, SpoutedBed) {
     EXPECT_GE(r.rate(), 0.999);
     // The jet packs particles densely: measured, 4 of 195000 links swap two particles' IDs.
     EXPECT_LE(r.false_links, 8u);
+}
+
+}  // namespace
+}  // namespace granary::tracking
+
+namespace granary::tracking {
+namespace {
+
+// ---- Collisional flow -------------------------------------------------------------------------
+
+TEST(ParticleTrackerOnCollisionalFlow, RotatingDrumAtAFrameIntervalOfSeveralRadii) {
+    // A soft-sphere DEM drum (tools/generate/rotating_drum.h): polydisperse, avalanching, speeds
+    // changing by their own size within a frame. At 0.02 s the fastest move ~6–9 radii a frame.
+    constexpr int steps = 12;
+    const auto r =
+        track_generated("rotating-drum", kFullSpeedBuild ? 2000 : 600, steps, 0.02, true);
+    record("rotating_drum", r, steps);
+    EXPECT_EQ(r.true_born, 0u);
+    EXPECT_GE(r.rate(), 0.999);
+    EXPECT_LE(r.false_links, r.true_links / 1000);
+    // The tracker's own estimate of its accuracy is in the right range.
+    ::testing::Test::RecordProperty("rotating_drum_expected_wrong",
+                                    std::to_string(r.stats.expected_wrong));
+    EXPECT_LE(r.stats.expected_wrong, 0.01 * static_cast<double>(r.true_links));
+}
+
+/// Interleaves a part's node coordinates.
+std::vector<float> interleaved(const ensight::Part& part) {
+    std::vector<float> xyz(3 * part.node_count());
+    for (std::size_t n = 0; n < part.node_count(); ++n) {
+        xyz[3 * n] = part.x[n];
+        xyz[3 * n + 1] = part.y[n];
+        xyz[3 * n + 2] = part.z[n];
+    }
+    return xyz;
+}
+
+const std::vector<float>& part_variable(const ensight::StepData& data, const std::string& name) {
+    for (const auto& v : data.variables) {
+        if (v.name == name) {
+            return v.part_values.at(0);
+        }
+    }
+    ADD_FAILURE() << "no variable " << name;
+    static const std::vector<float> none;
+    return none;
+}
+
+TEST(ParticleTrackerOnCollisionalFlow, RealChuteRunOfLiggghtsExportedByVtk) {
+    // ../shared/real-runs/README.md: 6,000 polydisperse spheres avalanching down an incline, 71
+    // frames 0.01 s apart, the fastest moving ~12 radii a frame, the order reshuffled every
+    // frame. The tracker sees positions, velocities, radii, types and angular velocities; the
+    // true IDs (id_n) are hidden from it.
+    const fs::path case_file = fs::path(GRANARY_REAL_RUNS_DIR) / "chute/chute.0.case";
+    if (!fs::exists(case_file)) {
+        GRANARY_SKIP_UNLESS_REQUIRED("the real run " + case_file.string() + " is absent");
+    }
+    const auto run = ensight::EnsightRun::open(case_file);
+    ensight::StepData data;
+    std::vector<float> xyz;
+    const auto r =
+        track_and_score(run.step_count(), run.times(), [&](std::size_t step, auto& truth) {
+            data = run.load(step);
+            xyz = interleaved(data.geometry->parts.at(0));
+            const auto& id = part_variable(data, "id_n");
+            truth.assign(id.begin(), id.end());
+            return StepParticles{
+                xyz, part_variable(data, "velocity_n"), part_variable(data, "radius_n"),
+                part_variable(data, "angular_velocity_n"), part_variable(data, "type_n")};
+        });
+    record("chute", r, static_cast<int>(run.step_count()));
+    ::testing::Test::RecordProperty("chute_expected_wrong", std::to_string(r.stats.expected_wrong));
+    EXPECT_EQ(r.true_links, 6000u * 70u);
+    EXPECT_GE(r.rate(), 0.999);
+    EXPECT_LE(r.false_links, r.true_links / 1000);
 }
 
 }  // namespace

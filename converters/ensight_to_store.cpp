@@ -194,7 +194,8 @@ void record_tracking(store::StoreWriter& writer, const IdResolver& ids, bool app
     const auto& before = writer.manifest().ids;
     writer.set_tracking_stats(
         t.linked + (append ? before.linked : 0), t.ambiguous + (append ? before.ambiguous : 0),
-        t.born + (append ? before.born : 0), t.ended + (append ? before.ended : 0));
+        t.born + (append ? before.born : 0), t.ended + (append ? before.ended : 0),
+        t.expected_wrong + (append ? before.expected_wrong : 0.0));
 }
 
 store::StoreWriter open_writer(const std::filesystem::path& case_file,

@@ -163,10 +163,15 @@ std::string manifest_to_json(const Manifest& m) {
     j["brick_rows"] = m.brick_rows;
     j["steps_per_chunk"] = m.steps_per_chunk;
     j["tracks"] = m.tracks;
-    j["ids"] = {{"source", m.ids.source}, {"variable", m.ids.variable},
-                {"min", m.ids.min},       {"max", m.ids.max},
-                {"linked", m.ids.linked}, {"ambiguous", m.ids.ambiguous},
-                {"born", m.ids.born},     {"ended", m.ids.ended}};
+    j["ids"] = {{"source", m.ids.source},
+                {"variable", m.ids.variable},
+                {"min", m.ids.min},
+                {"max", m.ids.max},
+                {"linked", m.ids.linked},
+                {"ambiguous", m.ids.ambiguous},
+                {"born", m.ids.born},
+                {"ended", m.ids.ended},
+                {"expected_wrong", m.ids.expected_wrong}};
     j["attributes"] = json::array();
     for (const auto& a : m.attributes) {
         j["attributes"].push_back({{"name", a.name},
@@ -286,6 +291,12 @@ Manifest manifest_from_json(std::string_view text, const std::string& file) {
     m.ids.ambiguous = r.unsigned_int(ids, "/ids", "ambiguous");
     m.ids.born = r.unsigned_int(ids, "/ids", "born");
     m.ids.ended = r.unsigned_int(ids, "/ids", "ended");
+    if (ids.contains("expected_wrong")) {  // stores written before issue 13 lack it
+        m.ids.expected_wrong = r.number(ids, "/ids", "expected_wrong");
+        if (!(m.ids.expected_wrong >= 0.0)) {
+            r.fail("/ids/expected_wrong", "expected a number of 0 or more");
+        }
+    }
 
     const auto& attributes = r.array(j, "", "attributes");
     for (std::size_t i = 0; i < attributes.size(); ++i) {

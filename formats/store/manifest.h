@@ -83,6 +83,8 @@ struct IdInfo {
     std::uint64_t ambiguous = 0;
     std::uint64_t born = 0;
     std::uint64_t ended = 0;
+    /// The tracker's estimate of how many of its links are wrong (absent before issue 13: 0).
+    double expected_wrong = 0.0;
 };
 
 struct SourceInfo {

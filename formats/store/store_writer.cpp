@@ -175,11 +175,13 @@ void StoreWriter::commit(BuiltChunk chunk) {
 }
 
 void StoreWriter::set_tracking_stats(std::uint64_t linked, std::uint64_t ambiguous,
-                                     std::uint64_t born, std::uint64_t ended) {
+                                     std::uint64_t born, std::uint64_t ended,
+                                     double expected_wrong) {
     manifest_.ids.linked = linked;
     manifest_.ids.ambiguous = ambiguous;
     manifest_.ids.born = born;
     manifest_.ids.ended = ended;
+    manifest_.ids.expected_wrong = expected_wrong;
 }
 
 void StoreWriter::finish() {

@@ -75,7 +75,7 @@ class StoreWriter {
     void commit(BuiltChunk chunk);
     /// Records what the tracker did (IDs from --ids track).
     void set_tracking_stats(std::uint64_t linked, std::uint64_t ambiguous, std::uint64_t born,
-                            std::uint64_t ended);
+                            std::uint64_t ended, double expected_wrong);
     /// Writes the manifest; a new store is put in place.
     void finish();
 

@@ -6,12 +6,14 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 #include <map>
 #include <sstream>
 
 #include "converters/ensight_to_store.h"
+#include "converters/tracking/link_recovery.h"
 #include "filters/pathlines/pathlines.h"
 #include "formats/ensight/ensight_run.h"
 #include "formats/store/store_reader.h"
@@ -153,6 +155,34 @@ TEST_F(RealChute, ConvertsWithIdVariableAndByDefaultGivingExactPathlines) {
     EXPECT_EQ(pathlines(by_default, ids), want);
     const auto store = store::Store::open(by_default);
     EXPECT_TRUE(store.read_parts(0).empty()) << "the particle part is not also a surface";
+}
+
+TEST_F(RealChute, TrackingIgnoringIdnRecoversItsTrueLinks) {
+    // `convert --ids track` as a user runs it: id_n stays an attribute, which scores the
+    // tracker's IDs here (its true links: 6000 × 70).
+    ConvertOptions track;
+    track.ids = IdSource::track;
+    const auto out = testing::scratch_path("chute-track.granary");
+    const auto s = convert_to(case_file_, out, track);
+    const auto store = store::Store::open(out);
+    const auto names = store.attribute_names({});
+    const auto id_n =
+        static_cast<std::size_t>(std::find(names.begin(), names.end(), "id_n") - names.begin());
+    ASSERT_LT(id_n, names.size());
+    tracking::LinkScorer scorer;
+    for (std::size_t step = 0; step < store.manifest().steps.size(); ++step) {
+        const auto p = store.read_step(step);
+        const std::vector<std::int64_t> truth(p.attributes[id_n].begin(), p.attributes[id_n].end());
+        scorer.add_step(truth, p.ids);
+    }
+    const auto& r = scorer.result();
+    RecordProperty("chute_convert_recovery_percent", std::to_string(100.0 * r.rate()));
+    RecordProperty("chute_convert_estimated_accuracy",
+                   std::to_string(1.0 - s.ids.expected_wrong / static_cast<double>(s.ids.linked)));
+    EXPECT_EQ(r.true_links, 6000u * 70u);
+    EXPECT_GE(r.rate(), 0.999);
+    EXPECT_EQ(s.ids.linked + s.ids.ended, 6000u * 70u);
+    EXPECT_GT(s.ids.expected_wrong, 0.0);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@ add_executable(granary
     demo_command.cpp
     info_command.cpp
     store_info.cpp
+    tracking_summary.cpp
     convert_command.cpp
     verify_command.cpp
     pathlines_command.cpp

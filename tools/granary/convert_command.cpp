@@ -9,6 +9,7 @@
 #include "converters/ensight_to_store.h"
 #include "core/log.h"
 #include "tools/granary/command_table.h"
+#include "tools/granary/tracking_summary.h"
 
 namespace granary::cli {
 namespace {
@@ -64,10 +65,7 @@ nlohmann::json summary_json(const std::string& store, const convert::ConvertSumm
         j["particles"] = {{"source", "measured"}};
     }
     if (s.ids.source == "track") {
-        j["tracking"] = {{"linked", s.ids.linked},
-                         {"ambiguous", s.ids.ambiguous},
-                         {"born", s.ids.born},
-                         {"ended", s.ids.ended}};
+        j["tracking"] = tracking_json(s.ids);
     }
     return j;
 }
@@ -86,8 +84,7 @@ void print_summary(const std::string& store, const convert::ConvertSummary& s) {
     }
     fmt::print("  ids        {}\n", ids_words(s));
     if (s.ids.source == "track") {
-        fmt::print("  tracking   {} links, {} ambiguous, {} born, {} ended\n", s.ids.linked,
-                   s.ids.ambiguous, s.ids.born, s.ids.ended);
+        fmt::print("  tracking   {}\n", tracking_words(s.ids));
     }
 }
 
@@ -139,8 +136,17 @@ Action setup_convert(CLI::App& app) {
                    "elements or as nodes without elements, as vtkEnSightWriter writes them; by "
                    "default, in a run without measured data, the one such part");
     app.add_option("--track-fraction", r->options.tracker.search_fraction,
-                   "--ids track: link within this fraction of the particle radius of the "
-                   "predicted position")
+                   "--ids track: consider links whose prediction misses by up to this many "
+                   "particle radii (the linking is optimal over all of them; collisions miss "
+                   "by several radii)")
+        ->check(CLI::PositiveNumber)
+        ->capture_default_str();
+    app.add_option("--track-radius", r->options.tracker.search_radius,
+                   "--ids track on runs without radii: the same gate in metres")
+        ->check(CLI::NonNegativeNumber);
+    app.add_option("--track-candidates", r->options.tracker.candidates,
+                   "--ids track: candidates kept per particle, nearest first")
+        ->check(CLI::Range(1, 64))
         ->capture_default_str();
     app.add_option("--steps-per-chunk", r->options.store.steps_per_chunk,
                    "Consecutive steps per chunk file")

@@ -8,6 +8,7 @@
 
 #include "formats/store/manifest.h"
 #include "tools/granary/command_table.h"
+#include "tools/granary/tracking_summary.h"
 
 namespace granary::cli {
 namespace {
@@ -63,10 +64,7 @@ nlohmann::json ids_json(const store::IdInfo& ids) {
         j["variable"] = ids.variable;
     }
     if (ids.source == "track") {
-        j["tracking"] = {{"linked", ids.linked},
-                         {"ambiguous", ids.ambiguous},
-                         {"born", ids.born},
-                         {"ended", ids.ended}};
+        j["tracking"] = tracking_json(ids);
     }
     return j;
 }
@@ -143,8 +141,7 @@ void print_text(const std::string& path, const store::Manifest& m, const StoreFa
     fmt::print("  ids        {}{} ({} .. {})\n", m.ids.source,
                m.ids.variable.empty() ? "" : " " + m.ids.variable, m.ids.min, m.ids.max);
     if (m.ids.source == "track") {
-        fmt::print("  tracking   {} links, {} ambiguous, {} born, {} ended\n", m.ids.linked,
-                   m.ids.ambiguous, m.ids.born, m.ids.ended);
+        fmt::print("  tracking   {}\n", tracking_words(m.ids));
     }
     for (const auto& a : m.attributes) {
         fmt::print("  attribute  {:<18} {} x {}  {}\n", a.name, store::value_type_name(a.type),

@@ -60,3 +60,9 @@ if(TARGET granary_opengl)
     vtk_module_autoinit(TARGETS opengl_bench MODULES ${VTK_LIBRARIES})
     granary_target_warnings(opengl_bench)
 endif()
+
+# The share of true particle links --ids track recovers on a run with known IDs
+# (tracking_vs_interval.sh runs it over frame intervals).
+add_executable(tracking_recovery_bench tracking_recovery_bench.cpp)
+target_link_libraries(tracking_recovery_bench PRIVATE granary_converters)
+granary_target_warnings(tracking_recovery_bench)

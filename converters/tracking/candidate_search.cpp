@@ -10,10 +10,7 @@ namespace {
 
 using grid::Index;
 using grid::Vec;
-
-Vec vec_at(std::span<const float> values, std::size_t i) {
-    return {values[3 * i], values[3 * i + 1], values[3 * i + 2]};
-}
+using grid::vec_at;
 
 double squared_change(std::span<const float> a, std::size_t i, std::span<const float> b,
                       std::size_t k) {

@@ -12,13 +12,10 @@ using grid::Index;
 using grid::kNone;
 using grid::Point;
 using grid::Vec;
+using grid::vec_at;
 
 // The search may compare at most this many pairs per particle of the two steps.
 constexpr std::size_t kPairsPerParticle = 16;
-
-Vec vec_at(std::span<const float> values, std::size_t i) {
-    return {values[3 * i], values[3 * i + 1], values[3 * i + 2]};
-}
 
 std::vector<Index> unlinked(const std::vector<Index>& partner) {
     std::vector<Index> left;

@@ -66,6 +66,7 @@ using grid::Index;
 using grid::kNone;
 using grid::Point;
 using grid::Vec;
+using grid::vec_at;
 
 // A row left unlinked costs as much as a link at the gate.
 constexpr double kUnlinkedCost = 1.0;
@@ -74,10 +75,6 @@ constexpr double kNegligibleChance = 1e-6;
 constexpr double kAmbiguousChance = 0.01;
 // The degrees of freedom of the misses' t distribution in the confidence estimate.
 constexpr double kTailFreedom = 6.0;  // measured: chute 54 expected wrong for 68 true
-
-Vec vec_at(std::span<const float> values, std::size_t i) {
-    return {values[3 * i], values[3 * i + 1], values[3 * i + 2]};
-}
 
 /// m = x + share·dt·v for each particle (x itself where share is 0 or there are no velocities).
 void predict(std::span<const float> xyz, std::span<const float> velocity, double share,

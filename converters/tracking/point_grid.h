@@ -14,6 +14,7 @@
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 #include <limits>
+#include <span>
 #include <tuple>
 #include <utility>
 #include <vector>
@@ -27,6 +28,11 @@ using Keyed = std::vector<std::pair<std::uint64_t, Index>>;
 constexpr Index kNone = std::numeric_limits<Index>::max();
 /// Loops over particles run in tasks of this many.
 constexpr std::size_t kGrain = 4096;
+
+/// The `i`-th of the 3-vectors interleaved in `values`.
+inline Vec vec_at(std::span<const float> values, std::size_t i) {
+    return {values[3 * i], values[3 * i + 1], values[3 * i + 2]};
+}
 
 template <typename Body>
 void parallel_range(std::size_t n, Body&& body) {

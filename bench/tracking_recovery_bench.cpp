@@ -46,15 +46,6 @@ struct Settings {
     bool json = false;
 };
 
-const ensight::VariableData* find_variable(const ensight::StepData& d, const std::string& name) {
-    for (const auto& v : d.variables) {
-        if (v.name == name) {
-            return &v;
-        }
-    }
-    return nullptr;
-}
-
 // What the run offers and how convert would read it: the particle part (or measured data), and
 // the attributes the tracker is given (convert's layout with the truth variable taken out).
 struct Plan {
@@ -128,7 +119,7 @@ class StepSource {
             gathered_.gather(data_.geometry->parts[k]);
             out.xyz = gathered_.xyz();
             for (std::size_t a = 0; a < plan_.names.size(); ++a) {
-                if (const auto* v = find_variable(data_, plan_.names[a])) {
+                if (const auto* v = data_.find_variable(plan_.names[a])) {
                     gathered_.values(*v, k, out.values[a]);
                 }
             }
@@ -142,7 +133,7 @@ class StepSource {
             const auto& m = *data_.particles;
             out.xyz = m.xyz;
             for (std::size_t a = 0; a < plan_.names.size(); ++a) {
-                if (const auto* v = find_variable(data_, plan_.names[a])) {
+                if (const auto* v = data_.find_variable(plan_.names[a])) {
                     out.values[a] = v->particle_values;
                 }
             }
@@ -162,7 +153,7 @@ class StepSource {
 
   private:
     const ensight::VariableData& truth_variable(std::size_t step) const {
-        const auto* v = find_variable(data_, settings_.truth);
+        const auto* v = data_.find_variable(settings_.truth);
         if (v == nullptr || v->components != 1) {
             throw std::runtime_error("step " + std::to_string(step) + ": no scalar '" +
                                      settings_.truth + "'");

@@ -21,15 +21,6 @@ bool on_parts(VariableLocation l) {
     return l == VariableLocation::node || l == VariableLocation::element;
 }
 
-const ensight::VariableData* find_variable(const ensight::StepData& d, const std::string& name) {
-    for (const auto& v : d.variables) {
-        if (v.name == name) {
-            return &v;
-        }
-    }
-    return nullptr;
-}
-
 }  // namespace
 
 VariableLayout layout_of(const ensight::EnsightRun& run, const IdChoice& ids, bool particle_part,
@@ -113,11 +104,11 @@ void StepReader::measured_particles(store::ParticleStep& p, IdInput& in) {
         in.file_ids = data_.particles->ids;
     }
     for (const auto& name : names_) {
-        const auto* v = find_variable(data_, name);
+        const auto* v = data_.find_variable(name);
         p.attributes.push_back(v ? v->particle_values : std::vector<float>{});
     }
     if (ids_.choice().source == IdSource::variable) {
-        const auto* v = find_variable(data_, ids_.choice().variable);
+        const auto* v = data_.find_variable(ids_.choice().variable);
         if (v == nullptr || v->location != VariableLocation::measured_node || v->components != 1) {
             throw ValueError(
                 fmt::format("step {}: --id-variable '{}' is not a scalar per "
@@ -135,12 +126,12 @@ void StepReader::part_particles(store::ParticleStep& p, IdInput& in, std::size_t
     in.file_ids = gathered_.node_ids();
     for (const auto& name : names_) {
         p.attributes.emplace_back();
-        if (const auto* v = find_variable(data_, name)) {
+        if (const auto* v = data_.find_variable(name)) {
             gathered_.values(*v, k, p.attributes.back());
         }
     }
     if (ids_.choice().source == IdSource::variable) {
-        const auto* v = find_variable(data_, ids_.choice().variable);
+        const auto* v = data_.find_variable(ids_.choice().variable);
         if (v == nullptr || v->components != 1) {
             throw ValueError(
                 fmt::format("step {}: --id-variable '{}' is not a scalar of the "
@@ -186,7 +177,7 @@ store::PartStep StepReader::part(std::size_t k) const {
                               b.connectivity, b.counts, b.face_counts});
     }
     for (const auto& v : layout_.part_variables) {
-        const auto* d = find_variable(data_, v.name);
+        const auto* d = data_.find_variable(v.name);
         s.values.push_back(d && k < d->part_values.size() ? d->part_values[k]
                                                           : std::vector<float>{});
     }

@@ -43,8 +43,8 @@ double segment_distance2(const Vec& x0, const Vec& v0, const Vec& x1, const Vec&
 JumpCandidates find_jump_candidates(const StepArrays& previous, const StepArrays& next,
                                     const std::vector<Index>& next_of,
                                     const std::vector<Index>& previous_of, double dt,
-                                    double jump_fraction, double search_radius,
-                                    double radius_tolerance) {
+                                    double jump_fraction, double search_fraction,
+                                    double search_radius, double radius_tolerance) {
     JumpCandidates j;
     j.rows = unlinked(next_of);
     j.columns = unlinked(previous_of);
@@ -53,7 +53,7 @@ JumpCandidates find_jump_candidates(const StepArrays& previous, const StepArrays
         return j;
     }
     const auto gate = [&](Index i) {
-        return previous.radius.empty() ? search_radius / 8.0
+        return previous.radius.empty() ? search_radius * jump_fraction / search_fraction
                                        : jump_fraction * static_cast<double>(previous.radius[i]);
     };
     std::vector<Point> points(j.columns.size());

@@ -21,12 +21,14 @@ struct JumpCandidates {
 
 /// Pairs of unlinked particles (next_of / previous_of hold grid::kNone) whose displacement
 /// lies within `gate(i)` of the segment [v0·dt, v1·dt], scored by that distance squared over
-/// the gate squared. Both steps need velocities. Gives no candidates, with a warning, when the
-/// search would compare more than 16 pairs per particle (a wrong dt sends every particle far).
+/// the gate squared. The gate is jump_fraction × radius, or without radii the absolute
+/// search_radius scaled by jump_fraction / search_fraction. Both steps need velocities. Gives no
+/// candidates, with a warning, when the search would compare more than 16 pairs per particle (a
+/// wrong dt sends every particle far).
 JumpCandidates find_jump_candidates(const StepArrays& previous, const StepArrays& next,
                                     const std::vector<grid::Index>& next_of,
                                     const std::vector<grid::Index>& previous_of, double dt,
-                                    double jump_fraction, double search_radius,
-                                    double radius_tolerance);
+                                    double jump_fraction, double search_fraction,
+                                    double search_radius, double radius_tolerance);
 
 }  // namespace granary::tracking

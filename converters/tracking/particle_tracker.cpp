@@ -234,9 +234,9 @@ void estimate_confidence(const SparseCosts& costs, const Assignment& a, const Te
 /// Steps 5 of the file comment: links what is left where the velocity jumped.
 std::size_t link_jumps(const StepPair& p, const TrackerOptions& o, std::vector<Index>& next_of,
                        std::vector<Index>& previous_of) {
-    const auto j =
-        find_jump_candidates(p.previous, p.next, next_of, previous_of, p.scoring.dt,
-                             o.jump_fraction, o.search_radius, p.scoring.radius_tolerance);
+    const auto j = find_jump_candidates(p.previous, p.next, next_of, previous_of, p.scoring.dt,
+                                        o.jump_fraction, o.search_fraction, o.search_radius,
+                                        p.scoring.radius_tolerance);
     if (j.costs.column.empty()) {
         return 0;
     }

@@ -21,8 +21,8 @@ struct TrackerOptions {
     /// back-prediction x1 − v1·dt/2 lies within search_fraction × (the previous particle's
     /// radius) of the previous one's forward prediction x0 + v0·dt/2 (one step's velocity alone
     /// takes the whole dt; without velocities, the positions). Real collisional flow misses the
-    /// trapezoid prediction by up to ~7 radii (the chute run), hence the wide gate: the linking
-    /// is optimal over all candidates, so a wide gate costs search time, not accuracy.
+    /// trapezoid prediction by several radii (up to 14 on the chute run), hence the wide gate: the
+    /// linking is optimal over all candidates, so a wide gate costs search time, not accuracy.
     double search_fraction = 8.0;
     /// The absolute gate (m) used when the previous step has no radii.
     double search_radius = 0.0;

@@ -13,6 +13,16 @@
 namespace fs = std::filesystem;
 
 namespace granary::ensight {
+
+const VariableData* StepData::find_variable(std::string_view name) const {
+    for (const auto& v : variables) {
+        if (v.name == name) {
+            return &v;
+        }
+    }
+    return nullptr;
+}
+
 namespace {
 
 constexpr std::string_view kBeginStep = "BEGIN TIME STEP";

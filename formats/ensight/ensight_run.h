@@ -9,6 +9,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "formats/ensight/case_file.h"
@@ -47,6 +48,9 @@ struct StepData {
     std::optional<Geometry> geometry;
     std::optional<MeasuredParticles> particles;
     std::vector<VariableData> variables;
+
+    /// The variable read under `name`, or null.
+    [[nodiscard]] const VariableData* find_variable(std::string_view name) const;
 };
 
 /// An opened EnSight case.

@@ -264,10 +264,8 @@ struct Recovery : LinkRecovery {
 };
 
 const std::vector<float>& variable(const ensight::StepData& data, const std::string& name) {
-    for (const auto& v : data.variables) {
-        if (v.name == name) {
-            return v.particle_values;
-        }
+    if (const auto* v = data.find_variable(name)) {
+        return v->particle_values;
     }
     ADD_FAILURE() << "no variable " << name;
     static const std::vector<float> none;
@@ -455,10 +453,8 @@ std::vector<float> interleaved(const ensight::Part& part) {
 }
 
 const std::vector<float>& part_variable(const ensight::StepData& data, const std::string& name) {
-    for (const auto& v : data.variables) {
-        if (v.name == name) {
-            return v.part_values.at(0);
-        }
+    if (const auto* v = data.find_variable(name)) {
+        return v->part_values.at(0);
     }
     ADD_FAILURE() << "no variable " << name;
     static const std::vector<float> none;

@@ -3,11 +3,186 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <optional>
 
 #include "core/error.h"
 #include "core/progress.h"
 
 namespace granary::filters {
+namespace {
+
+// What every batch needs: the steps sampled, the attributes, the batch size.
+struct Plan {
+    std::size_t first = 0;
+    std::size_t last = 0;
+    std::size_t every = 1;
+    std::vector<std::size_t> wanted;  // the sampled steps, relative to first
+    std::vector<std::string> names;
+    std::vector<int> components;
+    std::size_t batch = 1;  // particles per read
+    // Every step of the range and its time, for lines passed on as views of the trajectories.
+    std::vector<std::size_t> all_steps;
+    std::vector<double> all_times;
+};
+
+Plan make_plan(const store::Store& store, const PathlineRequest& request) {
+    Plan plan;
+    plan.first = request.first_step;
+    plan.last = request.last_step.value_or(store.step_count() - 1);
+    plan.every = request.every;
+    if (plan.first > plan.last || plan.last >= store.step_count() || plan.every == 0) {
+        throw ValueError(fmt::format("steps {}:{} (every {}) do not fit the store's {} steps",
+                                     plan.first, plan.last, plan.every, store.step_count()));
+    }
+    plan.names = store.attribute_names(request.attributes);
+    std::size_t floats_per_sample = 3;
+    for (const auto& n : plan.names) {
+        plan.components.push_back(store.manifest().attribute(n)->components);
+        floats_per_sample += static_cast<std::size_t>(plan.components.back());
+    }
+    for (std::size_t s = plan.first; s <= plan.last; s += plan.every) {
+        plan.wanted.push_back(s - plan.first);
+    }
+    for (std::size_t s = plan.first; s <= plan.last; ++s) {
+        plan.all_steps.push_back(s);
+        plan.all_times.push_back(store.manifest().steps[s].time);
+    }
+    const std::size_t span = plan.last - plan.first + 1;
+    const std::size_t bytes_per_particle = span * (4 * floats_per_sample + 1);
+    plan.batch = std::max<std::size_t>(
+        1, request.batch_bytes / std::max<std::size_t>(1, bytes_per_particle));
+    return plan;
+}
+
+store::Trajectories read_batch(const store::Store& store, const Plan& plan,
+                               std::span<const std::uint64_t> ids, std::size_t b0) {
+    const auto count = std::min(plan.batch, ids.size() - b0);
+    return store.read_trajectories(ids.subspan(b0, count), plan.first, plan.last, plan.names);
+}
+
+std::uint64_t samples_in(const store::Trajectories& t, const Plan& plan) {
+    std::uint64_t n = 0;
+    for (std::size_t p = 0; p < t.ids.size(); ++p) {
+        for (const std::size_t w : plan.wanted) {
+            n += t.present[t.at(p, w)] != 0 ? 1 : 0;
+        }
+    }
+    return n;
+}
+
+// The samples of every line together. For `all`, every particle present at a sampled step is
+// selected, so the manifest's counts give it. Otherwise the presence must be read: a single
+// batch is read here and kept in `first` for the lines; several are read once more.
+std::uint64_t count_samples(const store::Store& store, const PathlineRequest& request,
+                            const Plan& plan, std::span<const std::uint64_t> ids,
+                            std::optional<store::Trajectories>& first) {
+    std::uint64_t n = 0;
+    if (request.all) {
+        for (const std::size_t w : plan.wanted) {
+            n += store.manifest().steps[plan.first + w].particles;
+        }
+        return n;
+    }
+    if (ids.size() <= plan.batch) {
+        first = read_batch(store, plan, ids, 0);
+        return samples_in(*first, plan);
+    }
+    for (std::size_t b0 = 0; b0 < ids.size(); b0 += plan.batch) {
+        n += samples_in(read_batch(store, plan, ids, b0), plan);
+    }
+    return n;
+}
+
+// Cuts each particle's trajectory into runs of consecutive sampled steps where it is present
+// and passes them on as lines: views into the trajectories when every step is sampled, copies
+// gathered here otherwise.
+class LineCutter {
+  public:
+    LineCutter(const Plan& plan, PathlineSink& sink, PathlineSummary& summary)
+        : plan_(plan), sink_(sink), summary_(summary), values_(plan.names.size()) {}
+
+    void cut(const store::Trajectories& t) {
+        for (std::size_t p = 0; p < t.ids.size(); ++p) {
+            std::size_t k = 0;
+            while (k < plan_.wanted.size()) {
+                while (k < plan_.wanted.size() && !present(t, p, k)) {
+                    ++k;
+                }
+                const std::size_t start = k;
+                while (k < plan_.wanted.size() && present(t, p, k)) {
+                    ++k;
+                }
+                if (k > start) {
+                    emit(t, p, start, k);
+                }
+            }
+        }
+    }
+
+  private:
+    [[nodiscard]] bool present(const store::Trajectories& t, std::size_t p, std::size_t k) const {
+        return t.present[t.at(p, plan_.wanted[k])] != 0;
+    }
+
+    // Sampled steps [start, end) of particle p.
+    void emit(const store::Trajectories& t, std::size_t p, std::size_t start, std::size_t end) {
+        Pathline line;
+        line.id = t.ids[p];
+        if (plan_.every == 1) {
+            const std::size_t n = end - start;
+            const std::size_t at = t.at(p, plan_.wanted[start]);
+            line.steps = std::span(plan_.all_steps).subspan(plan_.wanted[start], n);
+            line.times = std::span(plan_.all_times).subspan(plan_.wanted[start], n);
+            line.xyz = std::span(t.position).subspan(3 * at, 3 * n);
+            for (std::size_t a = 0; a < plan_.names.size(); ++a) {
+                const auto nc = static_cast<std::size_t>(plan_.components[a]);
+                line.values.push_back(std::span(t.attributes[a]).subspan(nc * at, nc * n));
+            }
+        } else {
+            gather(t, p, start, end, line);
+        }
+        sink_.line(line);
+        ++summary_.lines;
+        summary_.samples += line.steps.size();
+    }
+
+    void gather(const store::Trajectories& t, std::size_t p, std::size_t start, std::size_t end,
+                Pathline& line) {
+        steps_.clear();
+        times_.clear();
+        xyz_.clear();
+        for (auto& v : values_) {
+            v.clear();
+        }
+        for (std::size_t k = start; k < end; ++k) {
+            const std::size_t at = t.at(p, plan_.wanted[k]);
+            steps_.push_back(plan_.all_steps[plan_.wanted[k]]);
+            times_.push_back(plan_.all_times[plan_.wanted[k]]);
+            xyz_.insert(xyz_.end(), t.position.begin() + 3 * at, t.position.begin() + 3 * at + 3);
+            for (std::size_t a = 0; a < plan_.names.size(); ++a) {
+                const auto nc = static_cast<std::size_t>(plan_.components[a]);
+                values_[a].insert(values_[a].end(), t.attributes[a].begin() + nc * at,
+                                  t.attributes[a].begin() + nc * (at + 1));
+            }
+        }
+        line.steps = steps_;
+        line.times = times_;
+        line.xyz = xyz_;
+        for (const auto& v : values_) {
+            line.values.emplace_back(v);
+        }
+    }
+
+    const Plan& plan_;
+    PathlineSink& sink_;
+    PathlineSummary& summary_;
+    std::vector<std::size_t> steps_;
+    std::vector<double> times_;
+    std::vector<float> xyz_;
+    std::vector<std::vector<float>> values_;
+};
+
+}  // namespace
 
 std::vector<std::uint64_t> select_particles(const store::Store& store,
                                             const PathlineRequest& request) {
@@ -35,117 +210,22 @@ PathlineSummary extract_pathlines(const store::Store& store, const PathlineReque
     if (store.step_count() == 0) {
         throw ValueError("the store has no steps");
     }
-    const std::size_t last = request.last_step.value_or(store.step_count() - 1);
-    if (request.first_step > last || last >= store.step_count() || request.every == 0) {
-        throw ValueError(fmt::format("steps {}:{} (every {}) do not fit the store's {} steps",
-                                     request.first_step, last, request.every, store.step_count()));
-    }
+    const Plan plan = make_plan(store, request);
     const auto ids = select_particles(store, request);
-    const auto names = store.attribute_names(request.attributes);
-    std::vector<int> components;
-    std::size_t floats_per_sample = 3;
-    for (const auto& n : names) {
-        components.push_back(store.manifest().attribute(n)->components);
-        floats_per_sample += static_cast<std::size_t>(components.back());
-    }
-    const auto& steps = store.manifest().steps;
-    std::vector<std::size_t> wanted;  // the sampled steps, relative to first_step
-    for (std::size_t s = request.first_step; s <= last; s += request.every) {
-        wanted.push_back(s - request.first_step);
-    }
-    const std::size_t span = last - request.first_step + 1;
-    const std::size_t bytes_per_particle = span * (4 * floats_per_sample + 1);
-    const std::size_t batch = std::max<std::size_t>(
-        1, request.batch_bytes / std::max<std::size_t>(1, bytes_per_particle));
-
     PathlineSummary summary;
     summary.particles = ids.size();
-    sink.begin(names, components);
-    ProgressBar bar("pathlines", ids.size(), progress);
-    // Every step of the range and its time, for lines passed on as views of the trajectories.
-    std::vector<std::size_t> all_steps;
-    std::vector<double> all_times;
-    for (std::size_t s = request.first_step; s <= last; ++s) {
-        all_steps.push_back(s);
-        all_times.push_back(steps[s].time);
+    std::optional<store::Trajectories> first;
+    if (sink.needs_sample_count()) {
+        sink.expect_samples(count_samples(store, request, plan, ids, first));
     }
-    std::vector<std::size_t> line_steps;
-    std::vector<double> line_times;
-    std::vector<float> line_xyz;
-    std::vector<std::vector<float>> line_values(names.size());
-    for (std::size_t b0 = 0; b0 < ids.size(); b0 += batch) {
-        const auto count = std::min(batch, ids.size() - b0);
-        const auto t = store.read_trajectories(std::span(ids).subspan(b0, count),
-                                               request.first_step, last, names);
+    sink.begin(plan.names, plan.components);
+    ProgressBar bar("pathlines", ids.size(), progress);
+    LineCutter cutter(plan, sink, summary);
+    for (std::size_t b0 = 0; b0 < ids.size(); b0 += plan.batch) {
+        const auto t = b0 == 0 && first ? std::move(*first) : read_batch(store, plan, ids, b0);
         ++summary.batches;
-        for (std::size_t p = 0; p < t.ids.size(); ++p) {
-            // Runs of consecutive sampled steps where the particle is present.
-            std::size_t k = 0;
-            while (k < wanted.size()) {
-                while (k < wanted.size() && t.present[t.at(p, wanted[k])] == 0) {
-                    ++k;
-                }
-                line_steps.clear();
-                line_times.clear();
-                line_xyz.clear();
-                for (auto& v : line_values) {
-                    v.clear();
-                }
-                const std::size_t run_start = k;
-                for (; k < wanted.size() && t.present[t.at(p, wanted[k])] != 0; ++k) {
-                    if (request.every == 1) {
-                        continue;  // the run is adjacent in `t`: passed on below without a copy
-                    }
-                    const std::size_t at = t.at(p, wanted[k]);
-                    const std::size_t step = request.first_step + wanted[k];
-                    line_steps.push_back(step);
-                    line_times.push_back(steps[step].time);
-                    line_xyz.insert(line_xyz.end(), t.position.begin() + 3 * at,
-                                    t.position.begin() + 3 * at + 3);
-                    for (std::size_t a = 0; a < names.size(); ++a) {
-                        const auto nc = static_cast<std::size_t>(components[a]);
-                        line_values[a].insert(line_values[a].end(),
-                                              t.attributes[a].begin() + nc * at,
-                                              t.attributes[a].begin() + nc * (at + 1));
-                    }
-                }
-                if (k == run_start) {
-                    continue;
-                }
-                if (request.every == 1) {
-                    const std::size_t n = k - run_start;
-                    const std::size_t at = t.at(p, wanted[run_start]);
-                    Pathline line;
-                    line.id = t.ids[p];
-                    line.steps = std::span(all_steps).subspan(wanted[run_start], n);
-                    line.times = std::span(all_times).subspan(wanted[run_start], n);
-                    line.xyz = std::span(t.position).subspan(3 * at, 3 * n);
-                    for (std::size_t a = 0; a < names.size(); ++a) {
-                        const auto nc = static_cast<std::size_t>(components[a]);
-                        line.values.push_back(std::span(t.attributes[a]).subspan(nc * at, nc * n));
-                    }
-                    sink.line(line);
-                    ++summary.lines;
-                    summary.samples += n;
-                    continue;
-                }
-                if (line_steps.empty()) {
-                    continue;
-                }
-                Pathline line;
-                line.id = t.ids[p];
-                line.steps = line_steps;
-                line.times = line_times;
-                line.xyz = line_xyz;
-                for (const auto& v : line_values) {
-                    line.values.emplace_back(v);
-                }
-                sink.line(line);
-                ++summary.lines;
-                summary.samples += line_steps.size();
-            }
-        }
-        bar.advance(count);
+        cutter.cut(t);
+        bar.advance(t.ids.size());
     }
     sink.finish();
     bar.finish();

@@ -44,6 +44,13 @@ struct Pathline {
 class PathlineSink {
   public:
     virtual ~PathlineSink() = default;
+    /// Whether the sink lays out its output by the number of samples all lines will hold
+    /// together (a VTP file does). Only such sinks are told it: for a selection other than
+    /// `all` that spans several batches, counting it costs a pass over the trajectories.
+    [[nodiscard]] virtual bool needs_sample_count() const { return false; }
+    /// The number of samples of every line together; called before begin(), and only when
+    /// needs_sample_count().
+    virtual void expect_samples(std::uint64_t /*samples*/) {}
     /// Called once before any line.
     virtual void begin(const std::vector<std::string>& attributes,
                        const std::vector<int>& components) = 0;

@@ -1,18 +1,28 @@
 #include "filters/pathlines/vtp_sink.h"
 
+#include <fmt/format.h>
+
+#include "core/error.h"
+
 namespace granary::filters {
 
 VtpPathlineSink::VtpPathlineSink(std::filesystem::path path) : path_(std::move(path)) {}
 
 void VtpPathlineSink::begin(const std::vector<std::string>& attributes,
                             const std::vector<int>& components) {
+    if (!samples_) {
+        throw ValueError(fmt::format(
+            "'{}': a VTP sink lays out its arrays by the number of samples, which it was not told",
+            path_.string()));
+    }
     std::vector<vtk_xml::ArraySpec> specs = {{"id", vtk_xml::ValueType::uint64, 1},
                                              {"step", vtk_xml::ValueType::uint32, 1},
                                              {"time", vtk_xml::ValueType::float64, 1}};
     for (std::size_t a = 0; a < attributes.size(); ++a) {
         specs.push_back({attributes[a], vtk_xml::ValueType::float32, components[a]});
     }
-    writer_.emplace(path_, vtk_xml::Cells::lines, vtk_xml::ValueType::float32, std::move(specs));
+    writer_.emplace(path_, vtk_xml::Cells::lines, vtk_xml::ValueType::float32, std::move(specs),
+                    *samples_);
 }
 
 void VtpPathlineSink::line(const Pathline& line) {

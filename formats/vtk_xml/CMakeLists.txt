@@ -5,6 +5,7 @@ add_library(granary_vtk_xml STATIC
     xml_text.cpp
     polydata_document.cpp
     polydata_writer.cpp
+    placed_stream.cpp
     polydata_files.cpp
     pvd_writer.cpp
 )

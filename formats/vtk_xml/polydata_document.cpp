@@ -29,9 +29,9 @@ constexpr std::array<SectionTag, 6> kSections{{
     {Section::polys, "Polys"},
 }};
 
-std::uint64_t byte_count(const AppendedArray& array) {
-    return array.value_count * size_of(array.spec.type);
-}
+constexpr std::string_view kAppendedOpening =
+    "  <AppendedData encoding=\"raw\">\n"
+    "   _";
 
 std::string field_data_xml(const std::vector<FieldArray>& field_data) {
     if (field_data.empty()) {
@@ -54,78 +54,128 @@ std::string field_data_xml(const std::vector<FieldArray>& field_data) {
     return xml;
 }
 
+// The <Piece> element with its sections and their DataArray declarations.
+std::string piece_xml(const PieceCounts& counts, std::span<const ArrayEntry> arrays,
+                      const AppendedLayout& layout) {
+    std::string xml = fmt::format(
+        "    <Piece NumberOfPoints=\"{}\" NumberOfVerts=\"{}\" NumberOfLines=\"{}\" "
+        "NumberOfStrips=\"0\" NumberOfPolys=\"{}\">\n",
+        counts.points, counts.verts, counts.lines, counts.polys);
+    for (const auto& [section, element] : kSections) {
+        std::string children;
+        for (const std::size_t i : layout.order) {
+            const ArrayEntry& array = arrays[i];
+            if (array.section != section) {
+                continue;
+            }
+            children += fmt::format(
+                "        <DataArray type=\"{}\" Name=\"{}\" NumberOfComponents=\"{}\" "
+                "format=\"appended\" offset=\"{}\"/>\n",
+                vtk_name(array.spec.type), xml_attribute(array.spec.name), array.spec.components,
+                layout.offsets[i]);
+        }
+        xml += children.empty() ? fmt::format("      <{}/>\n", element)
+                                : fmt::format("      <{0}>\n{1}      </{0}>\n", element, children);
+    }
+    xml += "    </Piece>\n";
+    return xml;
+}
+
 }  // namespace
 
-void write_polydata_document(const std::filesystem::path& path, const PieceCounts& counts,
-                             const std::vector<FieldArray>& field_data,
-                             const std::vector<AppendedArray>& arrays) {
-    for (const auto& field : field_data) {
-        if (!std::all_of(field.values.begin(), field.values.end(),
-                         [](double v) { return std::isfinite(v); })) {
-            throw ValueError(fmt::format("field data '{}' of '{}' holds a value that is not finite",
-                                         field.name, path.string()));
+std::uint64_t byte_count(const ArrayEntry& array) {
+    return array.value_count * size_of(array.spec.type);
+}
+
+AppendedLayout lay_out(std::span<const ArrayEntry> arrays) {
+    AppendedLayout layout;
+    layout.offsets.assign(arrays.size(), 0);
+    std::uint64_t offset = 0;
+    for (const auto& tag : kSections) {
+        for (std::size_t i = 0; i < arrays.size(); ++i) {
+            if (arrays[i].section != tag.section) {
+                continue;
+            }
+            layout.order.push_back(i);
+            layout.offsets[i] = offset;
+            // Every array in the raw block is preceded by its byte count as a UInt64.
+            offset += sizeof(std::uint64_t) + byte_count(arrays[i]);
         }
     }
+    return layout;
+}
 
-    std::vector<const AppendedArray*> ordered;
+void check_field_data(const std::filesystem::path& path, const FieldArray& field) {
+    if (!std::all_of(field.values.begin(), field.values.end(),
+                     [](double v) { return std::isfinite(v); })) {
+        throw ValueError(fmt::format("field data '{}' of '{}' holds a value that is not finite",
+                                     field.name, path.string()));
+    }
+}
+
+std::string polydata_header(const std::filesystem::path& path, const PieceCounts& counts,
+                            const std::vector<FieldArray>& field_data,
+                            std::span<const ArrayEntry> arrays, const AppendedLayout& layout,
+                            std::size_t padded_size) {
+    for (const auto& field : field_data) {
+        check_field_data(path, field);
+    }
     std::string xml = fmt::format(
         "<?xml version=\"1.0\"?>\n"
         "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"{}\" header_type=\"UInt64\">\n"
         "  <PolyData>\n",
         native_byte_order());
     xml += field_data_xml(field_data);
-    xml += fmt::format(
-        "    <Piece NumberOfPoints=\"{}\" NumberOfVerts=\"{}\" NumberOfLines=\"{}\" "
-        "NumberOfStrips=\"0\" NumberOfPolys=\"{}\">\n",
-        counts.points, counts.verts, counts.lines, counts.polys);
-    // Every array in the raw block is preceded by its byte count as a UInt64.
-    std::uint64_t offset = 0;
-    for (const auto& [section, element] : kSections) {
-        std::string children;
-        for (const auto& array : arrays) {
-            if (array.section != section) {
-                continue;
-            }
-            ordered.push_back(&array);
-            children += fmt::format(
-                "        <DataArray type=\"{}\" Name=\"{}\" NumberOfComponents=\"{}\" "
-                "format=\"appended\" offset=\"{}\"/>\n",
-                vtk_name(array.spec.type), xml_attribute(array.spec.name), array.spec.components,
-                offset);
-            offset += sizeof(std::uint64_t) + byte_count(array);
+    xml += piece_xml(counts, arrays, layout);
+    xml += "  </PolyData>\n";
+    if (padded_size > 0) {
+        const std::size_t unpadded = xml.size() + kAppendedOpening.size();
+        if (unpadded > padded_size) {
+            throw ValueError(fmt::format("the header of '{}' needs {} bytes, {} were reserved",
+                                         path.string(), unpadded, padded_size));
         }
-        xml += children.empty() ? fmt::format("      <{}/>\n", element)
-                                : fmt::format("      <{0}>\n{1}      </{0}>\n", element, children);
+        // Whitespace between elements: VTK's parser skips it.
+        xml.append(padded_size - unpadded, ' ');
     }
-    xml +=
-        "    </Piece>\n"
-        "  </PolyData>\n"
-        "  <AppendedData encoding=\"raw\">\n"
-        "   _";
+    xml += kAppendedOpening;
+    return xml;
+}
 
+std::string_view polydata_footer() {
+    return "\n"
+           "  </AppendedData>\n"
+           "</VTKFile>\n";
+}
+
+void write_polydata_document(const std::filesystem::path& path, const PieceCounts& counts,
+                             const std::vector<FieldArray>& field_data,
+                             const std::vector<AppendedArray>& arrays) {
+    std::vector<ArrayEntry> entries;
+    entries.reserve(arrays.size());
+    for (const auto& array : arrays) {
+        entries.push_back(array.entry);
+    }
+    const AppendedLayout layout = lay_out(entries);
     StagedFile out(path, "partial", kOutputBuffer);
-    out.write(xml);
-    for (const AppendedArray* array : ordered) {
-        const std::uint64_t bytes = byte_count(*array);
+    out.write(polydata_header(path, counts, field_data, entries, layout));
+    for (const std::size_t i : layout.order) {
+        const std::uint64_t bytes = byte_count(entries[i]);
         out.write(&bytes, sizeof bytes);
         const std::uint64_t start = out.bytes_written();
-        array->write_bytes(out);
+        arrays[i].write_bytes(out);
         // A short or long array would shift every later offset and corrupt the whole file.
         if (out.bytes_written() - start != bytes) {
             throw IoError(fmt::format("array '{}' of '{}' gave {} bytes, expected {}",
-                                      array->spec.name, path.string(), out.bytes_written() - start,
-                                      bytes));
+                                      entries[i].spec.name, path.string(),
+                                      out.bytes_written() - start, bytes));
         }
     }
-    out.write(
-        std::string_view("\n"
-                         "  </AppendedData>\n"
-                         "</VTKFile>\n"));
+    out.write(polydata_footer());
     out.commit();
 }
 
-void write_int64_sequence(StagedFile& out, std::int64_t first, std::int64_t step,
-                          std::uint64_t count) {
+void write_int64_sequence(const std::function<void(std::span<const std::int64_t>)>& put,
+                          std::int64_t first, std::int64_t step, std::uint64_t count) {
     std::array<std::int64_t, 8192> chunk{};
     std::int64_t next = first;
     while (count > 0) {
@@ -134,9 +184,16 @@ void write_int64_sequence(StagedFile& out, std::int64_t first, std::int64_t step
             chunk[i] = next;
             next += step;
         }
-        out.write(chunk.data(), n * sizeof(std::int64_t));
+        put(std::span(chunk).first(n));
         count -= n;
     }
+}
+
+void write_int64_sequence(StagedFile& out, std::int64_t first, std::int64_t step,
+                          std::uint64_t count) {
+    write_int64_sequence(
+        [&out](std::span<const std::int64_t> v) { out.write(v.data(), v.size_bytes()); }, first,
+        step, count);
 }
 
 }  // namespace granary::vtk_xml

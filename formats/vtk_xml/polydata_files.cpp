@@ -32,7 +32,7 @@ std::uint64_t point_count(const fs::path& path, const Coordinates& xyz) {
 AppendedArray memory_array(Section section, ArraySpec spec, const void* data,
                            std::size_t value_count) {
     const std::size_t bytes = value_count * size_of(spec.type);
-    return {section, std::move(spec), value_count,
+    return {{section, std::move(spec), value_count},
             [data, bytes](StagedFile& out) { out.write(data, bytes); }};
 }
 
@@ -68,14 +68,10 @@ void write_points(const fs::path& path, const Coordinates& xyz,
     add_attributes(arrays, Section::point_data, "point-data", point_data, points, "points", path);
     arrays.push_back(
         memory_array(Section::points, {"Points", xyz.type, 3}, xyz.data, xyz.value_count));
-    arrays.push_back(
-        {Section::verts, {"connectivity", ValueType::int64, 1}, points, [points](StagedFile& out) {
-             write_int64_sequence(out, 0, 1, points);
-         }});
-    arrays.push_back(
-        {Section::verts, {"offsets", ValueType::int64, 1}, points, [points](StagedFile& out) {
-             write_int64_sequence(out, 1, 1, points);
-         }});
+    arrays.push_back({{Section::verts, {"connectivity", ValueType::int64, 1}, points},
+                      [points](StagedFile& out) { write_int64_sequence(out, 0, 1, points); }});
+    arrays.push_back({{Section::verts, {"offsets", ValueType::int64, 1}, points},
+                      [points](StagedFile& out) { write_int64_sequence(out, 1, 1, points); }});
     write_polydata_document(path, {.points = points, .verts = points}, {}, arrays);
 }
 
@@ -104,9 +100,7 @@ void write_triangles(const fs::path& path, const Coordinates& xyz, std::span<con
     arrays.push_back(
         memory_array(Section::points, {"Points", xyz.type, 3}, xyz.data, xyz.value_count));
     arrays.push_back(
-        {Section::polys,
-         {"connectivity", ValueType::int64, 1},
-         triangles.size(),
+        {{Section::polys, {"connectivity", ValueType::int64, 1}, triangles.size()},
          [triangles](StagedFile& out) {
              // Converted in pieces, so no Int64 copy of the mesh is made.
              std::array<std::int64_t, 8192> chunk{};
@@ -117,10 +111,8 @@ void write_triangles(const fs::path& path, const Coordinates& xyz, std::span<con
                  out.write(chunk.data(), n * sizeof(std::int64_t));
              }
          }});
-    arrays.push_back(
-        {Section::polys, {"offsets", ValueType::int64, 1}, count, [count](StagedFile& out) {
-             write_int64_sequence(out, 3, 3, count);
-         }});
+    arrays.push_back({{Section::polys, {"offsets", ValueType::int64, 1}, count},
+                      [count](StagedFile& out) { write_int64_sequence(out, 3, 3, count); }});
     write_polydata_document(path, {.points = points, .polys = count}, {}, arrays);
 }
 

@@ -2,8 +2,7 @@
 
 #include <fmt/format.h>
 
-#include <algorithm>
-#include <cmath>
+#include <limits>
 #include <set>
 
 #include "core/error.h"
@@ -13,8 +12,9 @@ namespace fs = std::filesystem;
 namespace granary::vtk_xml {
 namespace {
 
-// Per spool; a file with a dozen arrays holds a few MiB of buffers whatever its size.
-constexpr std::size_t kSpoolBuffer = std::size_t{256} << 10;
+// Per array; a file with a dozen arrays holds a few MiB of buffers whatever its size, and
+// pieces this large keep the number of writes small.
+constexpr std::size_t kStreamBuffer = std::size_t{256} << 10;
 
 std::vector<ArraySpec> checked_specs(std::vector<ArraySpec> specs, const fs::path& path) {
     std::set<std::string> names;
@@ -42,33 +42,77 @@ ValueType checked_point_type(ValueType type, const fs::path& path) {
     return type;
 }
 
-std::string spool_tag(std::size_t index) {
-    return fmt::format("array{}", index);
+// The file's arrays in entry order: point data, Points, then the cells' connectivity and
+// offsets. Both cell kinds visit every point once, in order, so connectivity is 0, 1, 2, ...
+// and as long as the points; vertex offsets are 1, 2, 3, ...; line offsets (one per line, the
+// running total of the line sizes: exactly VTK's "offsets") are counted by finish().
+std::vector<ArrayEntry> file_entries(const std::vector<ArraySpec>& specs, Cells cells,
+                                     ValueType point_type, std::uint64_t points) {
+    std::vector<ArrayEntry> entries;
+    for (const auto& spec : specs) {
+        entries.push_back(
+            {Section::point_data, spec, points * static_cast<std::uint64_t>(spec.components)});
+    }
+    entries.push_back({Section::points, {"Points", point_type, 3}, 3 * points});
+    const Section section = cells == Cells::lines ? Section::lines : Section::verts;
+    entries.push_back({section, {"connectivity", ValueType::int64, 1}, points});
+    entries.push_back(
+        {section, {"offsets", ValueType::int64, 1}, cells == Cells::lines ? 0 : points});
+    return entries;
 }
 
 }  // namespace
 
 PolyDataStreamWriter::PolyDataStreamWriter(fs::path path, Cells cells, ValueType point_type,
-                                           std::vector<ArraySpec> point_data)
+                                           std::vector<ArraySpec> point_data,
+                                           std::uint64_t point_count)
     : path_(std::move(path)),
       cells_(cells),
       point_type_(checked_point_type(point_type, path_)),
       specs_(checked_specs(std::move(point_data), path_)),
+      declared_points_(point_count),
       values_(specs_.size(), 0),
-      points_(path_, "points", kSpoolBuffer) {
-    spools_.reserve(specs_.size());
-    for (std::size_t i = 0; i < specs_.size(); ++i) {
-        spools_.emplace_back(path_, spool_tag(i), kSpoolBuffer);
-    }
-    if (cells_ == Cells::lines) {
-        line_offsets_.emplace(path_, "lines", kSpoolBuffer);
-    }
-}
+      file_(path_, "partial", 0),
+      entries_(file_entries(specs_, cells_, point_type_, declared_points_)),
+      layout_(lay_out(entries_)) {}
 
 void PolyDataStreamWriter::require_open(const char* what) const {
     if (state_ != State::open) {
         throw ValueError(fmt::format("cannot {} '{}': the writer is {}", what, path_.string(),
                                      state_ == State::finished ? "finished" : "broken"));
+    }
+}
+
+PieceCounts PolyDataStreamWriter::counts(std::uint64_t lines) const {
+    return {.points = declared_points_,
+            .verts = cells_ == Cells::vertices ? declared_points_ : 0,
+            .lines = cells_ == Cells::lines ? lines : 0};
+}
+
+// Fixes where everything goes. The header is reserved at its size with the widest possible
+// line count, the only number in it not known yet; the field data must be in by now.
+void PolyDataStreamWriter::place() {
+    if (!streams_.empty()) {
+        return;
+    }
+    header_bytes_ = polydata_header(path_, counts(std::numeric_limits<std::uint64_t>::max()),
+                                    field_data_, entries_, layout_)
+                        .size();
+    streams_.reserve(entries_.size());
+    for (std::size_t i = 0; i < entries_.size(); ++i) {
+        // Past the array's UInt64 byte count, written by finish().
+        streams_.emplace_back(header_bytes_ + layout_.offsets[i] + sizeof(std::uint64_t),
+                              kStreamBuffer);
+    }
+}
+
+void PolyDataStreamWriter::append_bytes(std::size_t entry, const void* data, std::size_t bytes) {
+    place();
+    try {
+        streams_[entry].write(file_, data, bytes);
+    } catch (const Error&) {
+        state_ = State::failed;
+        throw;
     }
 }
 
@@ -86,7 +130,11 @@ void PolyDataStreamWriter::append_coordinates(ValueType type, const void* data, 
         throw ValueError(fmt::format("points of '{}' are {}, given {}", path_.string(),
                                      vtk_name(point_type_), vtk_name(type)));
     }
-    points_.write(data, count * size_of(type));
+    if (point_values_ + count > 3 * declared_points_) {
+        throw ValueError(fmt::format("'{}' was declared with {} points, given {} coordinates",
+                                     path_.string(), declared_points_, point_values_ + count));
+    }
+    append_bytes(specs_.size(), data, count * size_of(type));
     point_values_ += count;
 }
 
@@ -102,7 +150,15 @@ void PolyDataStreamWriter::append_raw(std::size_t array_index, ValueType type, c
         throw ValueError(fmt::format("point-data array '{}' of '{}' is {}, given {}", spec.name,
                                      path_.string(), vtk_name(spec.type), vtk_name(type)));
     }
-    spools_[array_index].write(data, count * size_of(type));
+    const std::uint64_t room = entries_[array_index].value_count;
+    if (values_[array_index] + count > room) {
+        throw ValueError(fmt::format(
+            "point-data array '{}' of '{}' was given {} values, more than its {} ({} points x {} "
+            "components)",
+            spec.name, path_.string(), values_[array_index] + count, room, declared_points_,
+            spec.components));
+    }
+    append_bytes(array_index, data, count * size_of(type));
     values_[array_index] += count;
 }
 
@@ -114,26 +170,35 @@ void PolyDataStreamWriter::append_line(std::uint64_t point_count) {
     if (point_count == 0) {
         throw ValueError(fmt::format("line {} of '{}' has no points", line_count_, path_.string()));
     }
+    if (line_points_ + point_count > declared_points_) {
+        throw ValueError(fmt::format("line {} of '{}' ends at point {}, past the {} declared",
+                                     line_count_, path_.string(), line_points_ + point_count,
+                                     declared_points_));
+    }
+    const auto end = static_cast<std::int64_t>(line_points_ + point_count);
+    append_bytes(entries_.size() - 1, &end, sizeof end);
     line_points_ += point_count;
-    const auto end = static_cast<std::int64_t>(line_points_);
-    line_offsets_->write(&end, sizeof end);
     ++line_count_;
 }
 
 void PolyDataStreamWriter::add_field_data(std::string name, std::vector<double> values) {
     require_open("add field data to");
-    // Checked here, not at finish(), so the mistake surfaces where it is made.
-    if (!std::all_of(values.begin(), values.end(), [](double v) { return std::isfinite(v); })) {
-        throw ValueError(fmt::format("field data '{}' of '{}' holds a value that is not finite",
-                                     name, path_.string()));
+    if (!streams_.empty()) {
+        throw ValueError(fmt::format(
+            "field data '{}' of '{}' comes after the first points or values; the header is laid "
+            "out by then, so add field data first",
+            name, path_.string()));
     }
-    for (const auto& field : field_data_) {
-        if (field.name == name) {
+    FieldArray field{std::move(name), std::move(values)};
+    // Checked here, not at finish(), so the mistake surfaces where it is made.
+    check_field_data(path_, field);
+    for (const auto& f : field_data_) {
+        if (f.name == field.name) {
             throw ValueError(
-                fmt::format("field data '{}' of '{}' is given twice", name, path_.string()));
+                fmt::format("field data '{}' of '{}' is given twice", field.name, path_.string()));
         }
     }
-    field_data_.push_back({std::move(name), std::move(values)});
+    field_data_.push_back(std::move(field));
 }
 
 void PolyDataStreamWriter::set_time(double time) {
@@ -141,13 +206,13 @@ void PolyDataStreamWriter::set_time(double time) {
 }
 
 void PolyDataStreamWriter::check_totals() const {
-    if (point_values_ % 3 != 0) {
-        throw ValueError(fmt::format("'{}' was given {} coordinates, not a whole number of points",
-                                     path_.string(), point_values_));
+    const std::uint64_t points = declared_points_;
+    if (point_values_ != 3 * points) {
+        throw ValueError(fmt::format("'{}' was given {} coordinates, expected {} ({} points x 3)",
+                                     path_.string(), point_values_, 3 * points, points));
     }
-    const std::uint64_t points = point_count();
     for (std::size_t i = 0; i < specs_.size(); ++i) {
-        const std::uint64_t expected = points * static_cast<std::uint64_t>(specs_[i].components);
+        const std::uint64_t expected = entries_[i].value_count;
         if (values_[i] != expected) {
             throw ValueError(fmt::format(
                 "point-data array '{}' of '{}' has {} values, expected {} ({} points x {} "
@@ -157,9 +222,39 @@ void PolyDataStreamWriter::check_totals() const {
         }
     }
     if (cells_ == Cells::lines && line_points_ != points) {
-        throw ValueError(fmt::format("the {} lines of '{}' cover {} points, but {} were appended",
+        throw ValueError(fmt::format("the {} lines of '{}' cover {} points, but it has {}",
                                      line_count_, path_.string(), line_points_, points));
     }
+}
+
+// The generated cell arrays: connectivity, and for vertices their offsets.
+void PolyDataStreamWriter::write_cells() {
+    const std::size_t connectivity = specs_.size() + 1;
+    const auto put = [this](std::size_t entry) {
+        return [this, entry](std::span<const std::int64_t> v) {
+            streams_[entry].write(file_, v.data(), v.size_bytes());
+        };
+    };
+    write_int64_sequence(put(connectivity), 0, 1, declared_points_);
+    if (cells_ == Cells::vertices) {
+        write_int64_sequence(put(connectivity + 1), 1, 1, declared_points_);
+    } else {
+        entries_.back().value_count = line_count_;
+    }
+}
+
+// The byte count before each array, the header (now with the line count) and the footer.
+void PolyDataStreamWriter::write_frame() {
+    for (std::size_t i = 0; i < entries_.size(); ++i) {
+        streams_[i].flush(file_);
+        const std::uint64_t bytes = byte_count(entries_[i]);
+        file_.write_at(header_bytes_ + layout_.offsets[i], &bytes, sizeof bytes);
+    }
+    const std::string header =
+        polydata_header(path_, counts(line_count_), field_data_, entries_, layout_, header_bytes_);
+    file_.write_at(0, header.data(), header.size());
+    const std::string_view footer = polydata_footer();
+    file_.write_at(streams_[layout_.order.back()].end(), footer.data(), footer.size());
 }
 
 void PolyDataStreamWriter::finish() {
@@ -167,47 +262,12 @@ void PolyDataStreamWriter::finish() {
     // Checked before anything is closed, so a caller may still append what is missing.
     check_totals();
     state_ = State::failed;
-
-    const std::uint64_t points = point_count();
-    std::vector<AppendedArray> arrays;
-    for (std::size_t i = 0; i < specs_.size(); ++i) {
-        spools_[i].close();
-        const StagedFile& spool = spools_[i];
-        arrays.push_back({Section::point_data, specs_[i], values_[i],
-                          [&spool](StagedFile& out) { spool.copy_to(out); }});
-    }
-    points_.close();
-    arrays.push_back(
-        {Section::points, {"Points", point_type_, 3}, point_values_, [this](StagedFile& out) {
-             points_.copy_to(out);
-         }});
-    // Both cell kinds visit every point once, in order: connectivity is 0, 1, 2, ...
-    const Section cell_section = cells_ == Cells::lines ? Section::lines : Section::verts;
-    arrays.push_back(
-        {cell_section, {"connectivity", ValueType::int64, 1}, points, [points](StagedFile& out) {
-             write_int64_sequence(out, 0, 1, points);
-         }});
-    PieceCounts counts{.points = points};
-    if (cells_ == Cells::lines) {
-        line_offsets_->close();
-        arrays.push_back({Section::lines,
-                          {"offsets", ValueType::int64, 1},
-                          line_count_,
-                          [this](StagedFile& out) { line_offsets_->copy_to(out); }});
-        counts.lines = line_count_;
-    } else {
-        arrays.push_back(
-            {Section::verts, {"offsets", ValueType::int64, 1}, points, [points](StagedFile& out) {
-                 write_int64_sequence(out, 1, 1, points);
-             }});
-        counts.verts = points;
-    }
-    write_polydata_document(path_, counts, field_data_, arrays);
-
+    place();
+    write_cells();
+    write_frame();
+    file_.commit();
     state_ = State::finished;
-    spools_.clear();
-    points_.discard();
-    line_offsets_.reset();
+    streams_.clear();
 }
 
 }  // namespace granary::vtk_xml

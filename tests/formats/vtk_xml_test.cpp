@@ -123,7 +123,9 @@ TEST(PolyDataStreamWriter, WritesDeclaredArraysAtTheirOffsets) {
     const fs::path dir = fresh_folder("out");
     const fs::path path = dir / "particles.vtp";
     PolyDataStreamWriter writer(path, Cells::vertices, ValueType::float32,
-                                {{"velocity", ValueType::float32, 3}, {"id", ValueType::uint64}});
+                                {{"velocity", ValueType::float32, 3}, {"id", ValueType::uint64}},
+                                4);
+    writer.set_time(0.125);
     const std::vector<float> xyz{0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11};
     const std::vector<float> velocity{-1, -2, -3, -4, -5, -6, -7, -8, -9, -10, -11, -12};
     const std::vector<std::uint64_t> ids{10, 20, 30, 1ull << 63};
@@ -134,7 +136,6 @@ TEST(PolyDataStreamWriter, WritesDeclaredArraysAtTheirOffsets) {
     writer.append_points(std::span(xyz).subspan(5));
     writer.append_point_data(1, std::span(ids).subspan(1));
     writer.append_point_data(0, std::span(velocity).subspan(7));
-    writer.set_time(0.125);
     EXPECT_FALSE(fs::exists(path)) << "nothing under the final name before finish()";
     writer.finish();
 
@@ -165,7 +166,7 @@ TEST(PolyDataStreamWriter, WritesDeclaredArraysAtTheirOffsets) {
 
 TEST(PolyDataStreamWriter, LinesGetRunningOffsets) {
     const fs::path path = fresh_folder("out") / "paths.vtp";
-    PolyDataStreamWriter writer(path, Cells::lines, ValueType::float64, {});
+    PolyDataStreamWriter writer(path, Cells::lines, ValueType::float64, {}, 7);
     const std::vector<double> xyz(3 * 7, 0.5);
     writer.append_points(xyz);
     writer.append_line(1);
@@ -186,7 +187,8 @@ TEST(PolyDataStreamWriter, ArrayLengthMismatchNamesTheArrayAndTheCounts) {
     const fs::path dir = fresh_folder("out");
     const fs::path path = dir / "short.vtp";
     PolyDataStreamWriter writer(path, Cells::vertices, ValueType::float32,
-                                {{"id", ValueType::uint64}, {"velocity", ValueType::float32, 3}});
+                                {{"id", ValueType::uint64}, {"velocity", ValueType::float32, 3}},
+                                8);
     const std::vector<float> xyz(3 * 8, 1.0F);
     const std::vector<std::uint64_t> ids(7, 1);
     const std::vector<float> velocity(3 * 8, 2.0F);
@@ -209,7 +211,7 @@ TEST(PolyDataStreamWriter, ArrayLengthMismatchNamesTheArrayAndTheCounts) {
 TEST(PolyDataStreamWriter, RejectsWrongTypesAtOnce) {
     const fs::path path = fresh_folder("out") / "typed.vtp";
     PolyDataStreamWriter writer(path, Cells::vertices, ValueType::float32,
-                                {{"id", ValueType::uint64}, {"kind", ValueType::int32}});
+                                {{"id", ValueType::uint64}, {"kind", ValueType::int32}}, 2);
     const std::vector<std::int64_t> signed_ids{1, 2};
     const std::vector<double> xyz{1, 2, 3};
     const std::vector<std::int32_t> kinds{1};
@@ -226,37 +228,40 @@ TEST(PolyDataStreamWriter, RejectsWrongTypesAtOnce) {
 TEST(PolyDataStreamWriter, ChecksLinesAndCoordinates) {
     const fs::path dir = fresh_folder("out");
     {
-        PolyDataStreamWriter writer(dir / "lines.vtp", Cells::lines, ValueType::float32, {});
+        PolyDataStreamWriter writer(dir / "lines.vtp", Cells::lines, ValueType::float32, {}, 5);
         const std::vector<float> xyz(3 * 5, 0.0F);
         writer.append_points(xyz);
         EXPECT_THROW(writer.append_line(0), ValueError);
         writer.append_line(4);
         const std::string message = error_message([&] { writer.finish(); });
-        EXPECT_NE(message.find("cover 4 points, but 5 were appended"), std::string::npos)
-            << message;
+        EXPECT_NE(message.find("cover 4 points, but it has 5"), std::string::npos) << message;
+        const std::string past = error_message([&] { writer.append_line(2); });
+        EXPECT_NE(past.find("ends at point 6, past the 5 declared"), std::string::npos) << past;
     }
     {
-        PolyDataStreamWriter writer(dir / "partial.vtp", Cells::vertices, ValueType::float32, {});
+        PolyDataStreamWriter writer(dir / "partial.vtp", Cells::vertices, ValueType::float32, {},
+                                    2);
         const std::vector<float> xyz(4, 0.0F);
         writer.append_points(xyz);
         const std::string message = error_message([&] { writer.finish(); });
-        EXPECT_NE(message.find("4 coordinates, not a whole number"), std::string::npos) << message;
+        EXPECT_NE(message.find("given 4 coordinates, expected 6 (2 points x 3)"), std::string::npos)
+            << message;
     }
     EXPECT_TRUE(fs::is_empty(dir)) << "failed writers leave nothing behind";
 }
 
 TEST(PolyDataStreamWriter, RejectsBadSpecs) {
     const fs::path dir = fresh_folder("out");
-    EXPECT_THROW(PolyDataStreamWriter(dir / "a.vtp", Cells::vertices, ValueType::int32, {}),
+    EXPECT_THROW(PolyDataStreamWriter(dir / "a.vtp", Cells::vertices, ValueType::int32, {}, 0),
                  ValueError);
     EXPECT_THROW(PolyDataStreamWriter(dir / "a.vtp", Cells::vertices, ValueType::float32,
-                                      {{"x", ValueType::int32}, {"x", ValueType::float32}}),
+                                      {{"x", ValueType::int32}, {"x", ValueType::float32}}, 0),
                  ValueError);
     EXPECT_THROW(PolyDataStreamWriter(dir / "a.vtp", Cells::vertices, ValueType::float32,
-                                      {{"x", ValueType::int32, 0}}),
+                                      {{"x", ValueType::int32, 0}}, 0),
                  ValueError);
     EXPECT_THROW(PolyDataStreamWriter(dir / "a.vtp", Cells::vertices, ValueType::float32,
-                                      {{"", ValueType::int32}}),
+                                      {{"", ValueType::int32}}, 0),
                  ValueError);
     EXPECT_TRUE(fs::is_empty(dir));
 }
@@ -265,14 +270,14 @@ TEST(PolyDataStreamWriter, UnwritableFolderNamesThePathAndTheReason) {
     const fs::path dir = fresh_folder("out");
     const fs::path missing = dir / "no-such-folder" / "p.vtp";
     std::string message = error_message(
-        [&] { PolyDataStreamWriter(missing, Cells::vertices, ValueType::float32, {}); });
+        [&] { PolyDataStreamWriter(missing, Cells::vertices, ValueType::float32, {}, 0); });
     EXPECT_NE(message.find((dir / "no-such-folder").string()), std::string::npos) << message;
     EXPECT_NE(message.find("No such file or directory"), std::string::npos) << message;
 
     // A regular file where the folder should be fails even for root.
     std::ofstream(dir / "plain") << "x";
     const fs::path under_file = dir / "plain" / "p.vtp";
-    EXPECT_THROW(PolyDataStreamWriter(under_file, Cells::vertices, ValueType::float32, {}),
+    EXPECT_THROW(PolyDataStreamWriter(under_file, Cells::vertices, ValueType::float32, {}, 0),
                  IoError);
     message = error_message([&] {
         const std::vector<float> xyz{1, 2, 3};
@@ -286,11 +291,11 @@ TEST(PolyDataStreamWriter, DestroyedWithoutFinishLeavesNothing) {
     const fs::path dir = fresh_folder("out");
     {
         PolyDataStreamWriter writer(dir / "abandoned.vtp", Cells::lines, ValueType::float32,
-                                    {{"a", ValueType::uint8}, {"b", ValueType::float64, 2}});
+                                    {{"a", ValueType::uint8}, {"b", ValueType::float64, 2}}, 10);
         const std::vector<float> xyz(30, 1.0F);
         writer.append_points(xyz);
         writer.append_line(10);
-        EXPECT_EQ(folder_entries(dir).size(), 4u) << "points, two arrays and the line sizes spool";
+        EXPECT_EQ(folder_entries(dir).size(), 1u) << "one temporary: the file being written";
         for (const auto& name : folder_entries(dir)) {
             EXPECT_EQ(name.rfind(".abandoned.vtp.", 0), 0u) << name << " is hidden beside it";
         }
@@ -300,7 +305,7 @@ TEST(PolyDataStreamWriter, DestroyedWithoutFinishLeavesNothing) {
 
 TEST(PolyDataStreamWriter, RefusesUseAfterFinish) {
     const fs::path path = fresh_folder("out") / "done.vtp";
-    PolyDataStreamWriter writer(path, Cells::vertices, ValueType::float32, {});
+    PolyDataStreamWriter writer(path, Cells::vertices, ValueType::float32, {}, 0);
     writer.finish();
     const std::vector<float> xyz{1, 2, 3};
     EXPECT_THROW(writer.append_points(xyz), ValueError);
@@ -318,12 +323,53 @@ TEST(PolyDataStreamWriter, ReplacesAnOldFileWhole) {
 
 TEST(PolyDataStreamWriter, FieldDataMustBeFinite) {
     const fs::path dir = fresh_folder("out");
-    PolyDataStreamWriter writer(dir / "t.vtp", Cells::vertices, ValueType::float32, {});
+    PolyDataStreamWriter writer(dir / "t.vtp", Cells::vertices, ValueType::float32, {}, 0);
     EXPECT_THROW(writer.set_time(std::nan("")), ValueError);
     EXPECT_THROW(writer.add_field_data("step", {1.0, INFINITY}), ValueError);
     writer.set_time(2.5);
     EXPECT_THROW(writer.set_time(3.0), ValueError) << "TimeValue is given twice";
     writer.finish();
+}
+
+// The header's size is fixed by the first append (the arrays are placed after it), so field
+// data, which sit in the header, must come first.
+TEST(PolyDataStreamWriter, FieldDataAfterTheFirstAppendIsRefused) {
+    const fs::path path = fresh_folder("out") / "late.vtp";
+    PolyDataStreamWriter writer(path, Cells::vertices, ValueType::float32, {}, 1);
+    writer.add_field_data("step", {4.0});
+    const std::vector<float> xyz{1, 2, 3};
+    writer.append_points(xyz);
+    const std::string message = error_message([&] { writer.set_time(1.0); });
+    EXPECT_NE(message.find("'TimeValue'"), std::string::npos) << message;
+    EXPECT_NE(message.find("add field data first"), std::string::npos) << message;
+    writer.finish();
+    EXPECT_NE(decode(path).header.find("Name=\"step\" NumberOfTuples=\"1\" format=\"ascii\">4<"),
+              std::string::npos);
+}
+
+// More values than the declared points hold have no place in the file: refused at once, with
+// nothing written, so the writer can still finish.
+TEST(PolyDataStreamWriter, RefusesMoreThanTheDeclaredPoints) {
+    const fs::path dir = fresh_folder("out");
+    const fs::path path = dir / "full.vtp";
+    PolyDataStreamWriter writer(path, Cells::lines, ValueType::float32, {{"id", ValueType::uint64}},
+                                2);
+    const std::vector<float> xyz{1, 2, 3, 4, 5, 6, 7};
+    std::string message = error_message([&] { writer.append_points(xyz); });
+    EXPECT_NE(message.find("declared with 2 points, given 7 coordinates"), std::string::npos)
+        << message;
+    const std::vector<std::uint64_t> ids{1, 2, 3};
+    message = error_message([&] { writer.append_point_data(0, ids); });
+    EXPECT_NE(message.find("given 3 values, more than its 2"), std::string::npos) << message;
+    writer.append_points(std::span(xyz).first(6));
+    writer.append_point_data(0, std::span(ids).first(2));
+    writer.append_line(2);
+    writer.finish();
+    const DecodedFile file = decode(path);
+    EXPECT_EQ(file.arrays.at("PointData/id").values<std::uint64_t>(),
+              (std::vector<std::uint64_t>{1, 2}));
+    EXPECT_EQ(file.arrays.at("Lines/offsets").values<std::int64_t>(), std::vector<std::int64_t>{2});
+    EXPECT_EQ(folder_entries(dir), std::vector<std::string>{"full.vtp"});
 }
 
 TEST(WritePointsVtp, ChecksLengths) {

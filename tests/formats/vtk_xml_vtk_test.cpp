@@ -211,12 +211,12 @@ TEST(VtkReadsVtkXml, StreamedFloat32ParticlesWithEveryValueType) {
     const std::size_t n = 1009;
     const ParticleData d(n);
     const fs::path path = testing::scratch_path("particles.vtp");
-    PolyDataStreamWriter writer(path, Cells::vertices, ValueType::float32, particle_specs());
+    PolyDataStreamWriter writer(path, Cells::vertices, ValueType::float32, particle_specs(), n);
+    writer.set_time(0.1);
     Interleaver mix;
     mix.add<float>(d.xyz_f, 7, [&writer](std::span<const float> v) { writer.append_points(v); });
     add_particle_streams(mix, writer, d);
     mix.run();
-    writer.set_time(0.1);
     writer.finish();
 
     const auto data = read_vtp_with_vtk(path);
@@ -234,12 +234,12 @@ TEST(VtkReadsVtkXml, StreamedFloat64Particles) {
     const std::size_t n = 517;
     const ParticleData d(n);
     const fs::path path = testing::scratch_path("particles64.vtp");
-    PolyDataStreamWriter writer(path, Cells::vertices, ValueType::float64, particle_specs());
+    PolyDataStreamWriter writer(path, Cells::vertices, ValueType::float64, particle_specs(), n);
+    writer.add_field_data("step", {12.0, -3.5});
     Interleaver mix;
     add_particle_streams(mix, writer, d);
     mix.add<double>(d.xyz_d, 5, [&writer](std::span<const double> v) { writer.append_points(v); });
     mix.run();
-    writer.add_field_data("step", {12.0, -3.5});
     writer.finish();
 
     const auto data = read_vtp_with_vtk(path);
@@ -275,7 +275,7 @@ TEST(VtkReadsVtkXml, StreamedPolylines) {
 
     const fs::path path = testing::scratch_path("paths.vtp");
     PolyDataStreamWriter writer(path, Cells::lines, ValueType::float32,
-                                {{"id", ValueType::uint64}, {"time", ValueType::float64}});
+                                {{"id", ValueType::uint64}, {"time", ValueType::float64}}, total);
     // Line sizes arrive interleaved with the points, before, during and after them.
     Interleaver mix;
     mix.add<float>(xyz, 13, [&writer](std::span<const float> v) { writer.append_points(v); });
@@ -325,14 +325,15 @@ TEST(VtkReadsVtkXml, StreamedPolylines) {
 
 TEST(VtkReadsVtkXml, EmptyFiles) {
     const fs::path points = testing::scratch_path("empty-points.vtp");
-    PolyDataStreamWriter(points, Cells::vertices, ValueType::float32, {{"id", ValueType::uint64}})
+    PolyDataStreamWriter(points, Cells::vertices, ValueType::float32, {{"id", ValueType::uint64}},
+                         0)
         .finish();
     auto data = read_vtp_with_vtk(points);
     EXPECT_EQ(data->GetNumberOfPoints(), 0);
     EXPECT_EQ(data->GetNumberOfVerts(), 0);
 
     const fs::path lines = testing::scratch_path("empty-lines.vtp");
-    PolyDataStreamWriter(lines, Cells::lines, ValueType::float64, {}).finish();
+    PolyDataStreamWriter(lines, Cells::lines, ValueType::float64, {}, 0).finish();
     data = read_vtp_with_vtk(lines);
     EXPECT_EQ(data->GetNumberOfPoints(), 0);
     EXPECT_EQ(data->GetNumberOfLines(), 0);
@@ -410,12 +411,12 @@ TEST(VtkReadsVtkXml, CollectionOfThreeSteps) {
     for (std::size_t s = 0; s < 3; ++s) {
         const fs::path file = files[s].is_absolute() ? files[s] : dir / files[s];
         PolyDataStreamWriter writer(file, Cells::vertices, ValueType::float32,
-                                    {{"step", ValueType::int32}});
+                                    {{"step", ValueType::int32}}, s + 2);
+        writer.set_time(times[s]);
         const std::vector<float> xyz(3 * (s + 2), static_cast<float>(s));
         const std::vector<std::int32_t> step(s + 2, static_cast<std::int32_t>(s));
         writer.append_points(xyz);
         writer.append_point_data(0, step);
-        writer.set_time(times[s]);
         writer.finish();
         entries.push_back({times[s], 0, files[s]});
     }
@@ -468,7 +469,7 @@ TEST(VtkReadsVtkXml, TwoMillionStreamedPointsInBoundedMemory) {
     {
         PolyDataStreamWriter writer(
             path, Cells::vertices, ValueType::float32,
-            {{"id", ValueType::uint64}, {"velocity", ValueType::float32, 3}});
+            {{"id", ValueType::uint64}, {"velocity", ValueType::float32, 3}}, n);
         std::vector<float> xyz(3 * piece);
         std::vector<std::uint64_t> ids(piece);
         for (std::size_t start = 0; start < n; start += piece) {

@@ -6,8 +6,10 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <mutex>
 #include <optional>
 
+#include "converters/attribute_roles.h"
 #include "converters/step_reader.h"
 #include "core/error.h"
 #include "core/log.h"
@@ -127,64 +129,105 @@ void check_same_times(const store::Manifest& m, const EnsightRun& run, std::size
     }
 }
 
-struct Batch {
-    std::size_t number = 0;
-    std::vector<store::StepContent> steps;
-    std::vector<bool> topology_here;
-    std::optional<store::BuiltChunk> built;
+// One step on its way through the pipeline; the StepContents cycle through a pool, so that after
+// the first few steps every array is read into memory touched before (a first touch costs a
+// page fault per 4 kB, several times the copy itself on the machines we measured).
+struct StepToken {
+    std::size_t step = 0;
+    std::unique_ptr<store::StepContent> content;
+    bool topology_here = false;
+    std::optional<store::BuiltChunk> built;  // when this step ends its chunk
 };
 
-// Steps next_step .. end - 1 as chunk `number`; next_step ends at `end`.
-std::shared_ptr<Batch> read_batch(StepReader& reader, std::size_t number, std::size_t& next_step,
-                                  std::size_t end) {
-    auto b = std::make_shared<Batch>();
-    b->number = number;
-    for (; next_step < end; ++next_step) {
-        bool changed = false;
-        b->steps.push_back(reader.next(next_step, changed));
-        // The first step of an appended run stores its topology again: the previous one is
-        // not re-read.
-        b->topology_here.push_back(changed);
+class ContentPool {
+  public:
+    std::unique_ptr<store::StepContent> take() {
+        std::lock_guard lock(mutex_);
+        if (free_.empty()) {
+            return std::make_unique<store::StepContent>();
+        }
+        auto c = std::move(free_.back());
+        free_.pop_back();
+        return c;
     }
-    return b;
-}
+    void give(std::unique_ptr<store::StepContent> c) {
+        std::lock_guard lock(mutex_);
+        free_.push_back(std::move(c));
+    }
 
-// Each token is one chunk: read in order, built in parallel, listed in order.
+  private:
+    std::mutex mutex_;
+    std::vector<std::unique_ptr<store::StepContent>> free_;
+};
+
+// Adds each step to the chunk being built as soon as it is read, so that reading the next
+// step overlaps with encoding and writing this one; a chunk ends after steps_per_chunk steps.
+class ChunkSink {
+  public:
+    ChunkSink(const store::StoreWriter& writer, std::size_t last_step)
+        : writer_(writer), per_chunk_(writer.manifest().steps_per_chunk), last_step_(last_step),
+          next_chunk_(writer.next_chunk()) {}
+
+    void add(StepToken& t) {
+        if (!builder_) {
+            number_ = next_chunk_++;
+            builder_.emplace(writer_.start_chunk(number_));
+        }
+        builder_->add(*t.content, t.topology_here);
+        if (builder_->steps() == per_chunk_ || t.step == last_step_) {
+            t.built = writer_.finish_chunk(number_, std::move(*builder_));
+            builder_.reset();
+        }
+    }
+
+  private:
+    const store::StoreWriter& writer_;
+    std::size_t per_chunk_;
+    std::size_t last_step_;
+    std::size_t next_chunk_;
+    std::size_t number_ = 0;
+    std::optional<store::ChunkBuilder> builder_;
+};
+
 void write_steps(const EnsightRun& run, StepReader& reader, store::StoreWriter& writer,
                  std::size_t first_step, const ConvertOptions& o, ConvertSummary& summary) {
     ProgressBar bar("convert", run.step_count() - first_step, o.progress);
-    const std::size_t per_chunk = writer.manifest().steps_per_chunk;
+    ContentPool pool;
+    ChunkSink sink(writer, run.step_count() - 1);
     std::size_t next_step = first_step;
-    std::size_t next_chunk = writer.next_chunk();
-    const auto& w = writer;
-    auto read = [&](tbb::flow_control& fc) -> std::shared_ptr<Batch> {
+    using T = std::shared_ptr<StepToken>;
+    auto read = [&](tbb::flow_control& fc) -> T {
         if (next_step >= run.step_count()) {
             fc.stop();
             return nullptr;
         }
-        const auto end = std::min(run.step_count(), next_step + per_chunk);
-        return read_batch(reader, next_chunk++, next_step, end);
+        auto t = std::make_shared<StepToken>();
+        t->step = next_step++;
+        t->content = pool.take();
+        // The first step of an appended run stores its topology again: the previous one is
+        // not re-read.
+        reader.next_into(t->step, *t->content, t->topology_here);
+        return t;
     };
-    auto build = [&](std::shared_ptr<Batch> b) {
-        b->built = w.build(b->number, b->steps, b->topology_here);
-        return b;
+    auto build = [&](T t) {
+        sink.add(*t);
+        summary.particles_written += t->content->particles.count();
+        pool.give(std::move(t->content));
+        return t;
     };
-    auto commit = [&](const std::shared_ptr<Batch>& b) {
-        for (const auto& s : b->steps) {
-            summary.particles_written += s.particles.count();
+    auto commit = [&](const T& t) {
+        ++summary.steps_written;
+        if (t->built) {
+            ++summary.chunks_written;
+            writer.commit(std::move(*t->built));
         }
-        summary.steps_written += b->steps.size();
-        ++summary.chunks_written;
-        b->steps.clear();
-        writer.commit(std::move(*b->built));
-        bar.advance(b->topology_here.size());
+        bar.advance(1);
     };
-    using B = std::shared_ptr<Batch>;
     tbb::parallel_pipeline(
-        std::max<std::size_t>(1, o.chunks_in_flight),
-        tbb::make_filter<void, B>(tbb::filter_mode::serial_in_order, read) &
-            tbb::make_filter<B, B>(tbb::filter_mode::parallel, build) &
-            tbb::make_filter<B, void>(tbb::filter_mode::serial_in_order, commit));
+        std::max<std::size_t>(2, o.steps_in_flight),
+        tbb::make_filter<void, T>(tbb::filter_mode::serial_in_order, read) &
+            tbb::make_filter<T, T>(tbb::filter_mode::serial_in_order, build) &
+            tbb::make_filter<T, void>(tbb::filter_mode::serial_in_order, commit));
     bar.finish();
 }
 
@@ -198,16 +241,32 @@ void record_tracking(store::StoreWriter& writer, const IdResolver& ids, bool app
         t.expected_wrong + (append ? before.expected_wrong : 0.0));
 }
 
+// Positions are predicted with the velocity where the run has one: x + Δt·(v₀ + v₁)/2 misses
+// by far less than the previous position alone (docs/store-format.md §Predicted blocks).
+void predict_positions(store::StoreWriter& writer) {
+    const auto& attributes = writer.manifest().attributes;
+    for (std::size_t a = 1; a < attributes.size(); ++a) {
+        if (attributes[a].components == 3 &&
+            attribute_role(attributes[a].name) == AttributeRole::velocity) {
+            writer.predict_positions_from(attributes[a].name);
+            return;
+        }
+    }
+}
+
 store::StoreWriter open_writer(const std::filesystem::path& case_file,
                                const std::filesystem::path& store_path, const EnsightRun& run,
                                const Plan& plan, const ConvertOptions& o) {
     if (!o.append) {
-        return store::StoreWriter(store_path, new_header(case_file, run, plan), o.store, o.replace,
-                                  o.when_locked);
+        store::StoreWriter writer(store_path, new_header(case_file, run, plan), o.store,
+                                  o.replace, o.when_locked);
+        predict_positions(writer);
+        return writer;
     }
     auto writer = store::StoreWriter::append(store_path, o.when_locked);
     check_same_columns(writer.manifest(), plan);
     check_same_times(writer.manifest(), run, writer.next_step());
+    predict_positions(writer);
     return writer;
 }
 

@@ -33,8 +33,9 @@ struct ConvertOptions {
     /// When another process writes the store (an append, or the store --force replaces).
     store::WhenLocked when_locked = store::WhenLocked::fail;
     bool progress = true;
-    /// Chunks held in memory at once (reading, encoding, waiting to be listed).
-    std::size_t chunks_in_flight = 3;
+    /// Steps held in memory at once (read, being added to their chunk, waiting to be listed),
+    /// besides the two the chunk being built keeps.
+    std::size_t steps_in_flight = 3;
 };
 
 struct ConvertSummary {

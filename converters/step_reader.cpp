@@ -58,10 +58,10 @@ StepReader::StepReader(const ensight::EnsightRun& run, const VariableLayout& lay
     }
 }
 
-store::StepContent StepReader::next(std::size_t step, bool& topology_changed) {
+void StepReader::next_into(std::size_t step, store::StepContent& c, bool& topology_changed) {
     run_.load_into(step, {}, data_);
-    store::StepContent c;
     c.particles.time = data_.time;
+    c.parts.clear();
     IdInput in;
     in.step = step;
     in.time = data_.time;
@@ -94,18 +94,23 @@ store::StepContent StepReader::next(std::size_t step, bool& topology_changed) {
             previous_.push_back({p.number, p.name, p.xyz.size(), p.elements});
         }
     }
-    return c;
 }
 
 void StepReader::measured_particles(store::ParticleStep& p, IdInput& in) {
     in.count = data_.particles ? data_.particles->count() : 0;
     if (data_.particles) {
-        p.position = data_.particles->xyz;
+        p.position.swap(data_.particles->xyz);
         in.file_ids = data_.particles->ids;
+    } else {
+        p.position.clear();
     }
-    for (const auto& name : names_) {
-        const auto* v = data_.find_variable(name);
-        p.attributes.push_back(v ? v->particle_values : std::vector<float>{});
+    p.attributes.resize(names_.size());
+    for (std::size_t a = 0; a < names_.size(); ++a) {
+        if (auto* v = data_.find_variable(names_[a])) {
+            p.attributes[a].swap(v->particle_values);
+        } else {
+            p.attributes[a].clear();
+        }
     }
     if (ids_.choice().source == IdSource::variable) {
         const auto* v = data_.find_variable(ids_.choice().variable);
@@ -124,10 +129,11 @@ void StepReader::part_particles(store::ParticleStep& p, IdInput& in, std::size_t
     in.count = gathered_.count();
     p.position = gathered_.xyz();
     in.file_ids = gathered_.node_ids();
-    for (const auto& name : names_) {
-        p.attributes.emplace_back();
-        if (const auto* v = data_.find_variable(name)) {
-            gathered_.values(*v, k, p.attributes.back());
+    p.attributes.resize(names_.size());
+    for (std::size_t a = 0; a < names_.size(); ++a) {
+        p.attributes[a].clear();
+        if (const auto* v = data_.find_variable(names_[a])) {
+            gathered_.values(*v, k, p.attributes[a]);
         }
     }
     if (ids_.choice().source == IdSource::variable) {

@@ -40,8 +40,11 @@ class StepReader {
     StepReader(const ensight::EnsightRun& run, const VariableLayout& layout,
                std::optional<ParticlePart> particles, IdResolver& ids);
 
-    /// Step `step`; `topology_changed` says whether its parts differ from the last step's.
-    store::StepContent next(std::size_t step, bool& topology_changed);
+    /// Step `step` into `c`, whose arrays are reused: the particle arrays are swapped with the
+    /// reader's, so that a converter cycling a few StepContents through its pipeline reads
+    /// every step into memory it has touched before. `topology_changed` says whether its parts
+    /// differ from the last step's.
+    void next_into(std::size_t step, store::StepContent& c, bool& topology_changed);
 
     /// --append with --ids track: the tracker continues from the store's last step.
     void resume_tracking(const store::Store& s);

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <utility>
 #include <cstring>
 #include <set>
 
@@ -13,6 +14,10 @@
 namespace fs = std::filesystem;
 
 namespace granary::ensight {
+
+VariableData* StepData::find_variable(std::string_view name) {
+    return const_cast<VariableData*>(std::as_const(*this).find_variable(name));
+}
 
 const VariableData* StepData::find_variable(std::string_view name) const {
     for (const auto& v : variables) {

@@ -51,6 +51,7 @@ struct StepData {
 
     /// The variable read under `name`, or null.
     [[nodiscard]] const VariableData* find_variable(std::string_view name) const;
+    [[nodiscard]] VariableData* find_variable(std::string_view name);
 };
 
 /// An opened EnSight case.

@@ -21,8 +21,9 @@ namespace {
 
 constexpr std::array<std::string_view, 7> kTypeNames = {"float32", "float64", "int32", "uint32",
                                                         "int64",   "uint64",  "uint8"};
-constexpr std::array<std::string_view, 6> kCodecNames = {
-    "raw", "shuffle-zstd", "delta-shuffle-zstd", "constant", "lz4", "runs"};
+constexpr std::array<std::string_view, 8> kCodecNames = {
+    "raw", "shuffle-zstd", "delta-shuffle-zstd", "constant", "lz4", "runs", "predicted-pack",
+    "predicted-zstd"};
 
 // Byte k of value i goes to k * n + i. Fixed element sizes let the compiler unroll the inner
 // loop; the shuffle runs over every byte a step loads.
@@ -266,6 +267,14 @@ void decode_runs(std::span<const std::byte> stored, std::span<std::byte> out, st
     }
 }
 
+[[noreturn]] void throw_undecodable(Codec codec) {
+    if (is_predicted(codec)) {
+        throw ValueError(fmt::format("a '{}' block decodes only with the step before it",
+                                     codec_name(codec)));
+    }
+    throw ValueError(fmt::format("unknown codec {}", static_cast<int>(codec)));
+}
+
 void check_element(std::size_t size, std::size_t element) {
     if (element < 1 || element > 8 || size % element != 0) {
         throw ValueError(
@@ -339,14 +348,10 @@ EncodedBlock encode_block(std::span<const std::byte> raw, std::size_t element_si
         std::vector<std::byte> packed;
         if (preferred == Codec::lz4) {
             packed = lz4_compress(raw);
+        } else if (preferred == Codec::delta_shuffle_zstd) {
+            packed = shuffle_zstd_bytes(delta(raw, element_size), element_size, level);
         } else {
-            std::vector<std::byte> shuffled(raw.size());
-            if (preferred == Codec::delta_shuffle_zstd) {
-                byte_shuffle(delta(raw, element_size), shuffled, element_size);
-            } else {
-                byte_shuffle(raw, shuffled, element_size);
-            }
-            packed = zstd_compress(shuffled, level);
+            packed = shuffle_zstd_bytes(raw, element_size, level);
         }
         // zstd is kept when it saves 10 %; LZ4, chosen for load speed, only when it saves a
         // quarter: below that a raw block loads faster (a plain read into the output).
@@ -358,8 +363,22 @@ EncodedBlock encode_block(std::span<const std::byte> raw, std::size_t element_si
         }
     }
     b.codec = Codec::raw;
-    b.bytes.assign(raw.begin(), raw.end());
+    b.borrowed = raw;
     return b;
+}
+
+std::vector<std::byte> shuffle_zstd_bytes(std::span<const std::byte> raw, std::size_t element_size,
+                                          int level) {
+    std::vector<std::byte> shuffled(raw.size());
+    byte_shuffle(raw, shuffled, element_size);
+    return zstd_compress(shuffled, level);
+}
+
+void unshuffle_zstd_bytes(std::span<const std::byte> stored, std::span<std::byte> out,
+                          std::size_t element_size) {
+    std::vector<std::byte> shuffled(out.size());
+    zstd_decompress(stored, shuffled);
+    byte_unshuffle(shuffled, out, element_size);
 }
 
 void decode_block(Codec codec, std::span<const std::byte> stored, std::span<std::byte> out,
@@ -404,17 +423,17 @@ void decode_block(Codec codec, std::span<const std::byte> stored, std::span<std:
             return;
         }
         case Codec::shuffle_zstd:
-        case Codec::delta_shuffle_zstd: {
-            std::vector<std::byte> shuffled(out.size());
-            zstd_decompress(stored, shuffled);
-            byte_unshuffle(shuffled, out, element_size);
+        case Codec::delta_shuffle_zstd:
+            unshuffle_zstd_bytes(stored, out, element_size);
             if (codec == Codec::delta_shuffle_zstd) {
                 undelta(out, element_size);
             }
             return;
-        }
+        case Codec::predicted_pack:
+        case Codec::predicted_zstd:
+            break;
     }
-    throw ValueError(fmt::format("unknown codec {}", static_cast<int>(codec)));
+    throw_undecodable(codec);
 }
 
 void decode_block_prefix(Codec codec, std::span<const std::byte> stored, std::span<std::byte> out,
@@ -466,8 +485,11 @@ void decode_block_prefix(Codec codec, std::span<const std::byte> stored, std::sp
             std::memcpy(out.data(), whole.data(), out.size());
             return;
         }
+        case Codec::predicted_pack:
+        case Codec::predicted_zstd:
+            break;
     }
-    throw ValueError(fmt::format("unknown codec {}", static_cast<int>(codec)));
+    throw_undecodable(codec);
 }
 
 void decode_block_rows(Codec codec, std::span<const std::byte> stored, std::span<std::byte> out,
@@ -537,8 +559,11 @@ void decode_block_rows(Codec codec, std::span<const std::byte> stored, std::span
         case Codec::delta_shuffle_zstd:
             decode_block_prefix(codec, stored, out.first(end), raw_size, element_size, components);
             return;
+        case Codec::predicted_pack:
+        case Codec::predicted_zstd:
+            break;
     }
-    throw ValueError(fmt::format("unknown codec {}", static_cast<int>(codec)));
+    throw_undecodable(codec);
 }
 
 std::uint64_t checksum(std::span<const std::byte> bytes) {

@@ -41,7 +41,18 @@ enum class Codec : std::uint8_t {
     /// zero for most particles), which LZ4 squeezes as well but decodes slowly: its matches are
     /// as short as the tuple. Decoding is a fill per run.
     runs = 5,
+    /// float32 columns at a chunk's later steps: the residual against a prediction from the
+    /// step before, bit-packed in groups of 32 per component (predicted_codec.h). Fast both
+    /// ways; a block needs the one before it decoded.
+    predicted_pack = 6,
+    /// The same residuals byte-shuffled and zstd-compressed: smaller, slower (--compact).
+    predicted_zstd = 7,
 };
+
+/// Codecs whose blocks need the previous step's values to decode.
+[[nodiscard]] constexpr bool is_predicted(Codec c) {
+    return c == Codec::predicted_pack || c == Codec::predicted_zstd;
+}
 
 [[nodiscard]] std::size_t value_size(ValueType type);
 [[nodiscard]] std::string_view value_type_name(ValueType type);
@@ -52,19 +63,34 @@ enum class Codec : std::uint8_t {
 struct EncodedBlock {
     Codec codec = Codec::raw;
     std::vector<std::byte> bytes;
+    /// For a raw block, the input itself (not copied): it must outlive the block.
+    std::span<const std::byte> borrowed;
+
+    [[nodiscard]] std::span<const std::byte> stored() const {
+        return codec == Codec::raw ? borrowed : std::span<const std::byte>(bytes);
+    }
 };
 
 /// Encodes `raw` (whole tuples of `components` values of `element_size` bytes, 1 to 8) with
 /// `preferred`, or with `constant` when every value is the same, `runs` when LZ4 is asked for
 /// and runs of equal tuples make the block at most an eighth of its size, or `raw` when the
 /// codec saves less than 10 % (zstd) or 25 % (LZ4, whose point is load speed). `level` is
-/// zstd's.
+/// zstd's. A raw result borrows `raw` instead of copying it. Predicted codecs are
+/// encode_predicted's (predicted_codec.h).
 [[nodiscard]] EncodedBlock encode_block(std::span<const std::byte> raw, std::size_t element_size,
                                         Codec preferred, int level = 1, std::size_t components = 1);
 
+/// Byte shuffle then zstd at `level`: the stored bytes of a shuffle-zstd block, and the body
+/// of a predicted-zstd one.
+[[nodiscard]] std::vector<std::byte> shuffle_zstd_bytes(std::span<const std::byte> raw,
+                                                        std::size_t element_size, int level);
+/// The inverse: exactly `out.size()` bytes or ValueError.
+void unshuffle_zstd_bytes(std::span<const std::byte> stored, std::span<std::byte> out,
+                          std::size_t element_size);
+
 /// Decodes `stored` into `out`, whose size is the block's raw size. Throws ValueError when the
 /// bytes do not decode to exactly that size (a corrupt block whose checksum still matched, or a
-/// reader bug: never silently short).
+/// reader bug: never silently short), and for predicted codecs, which need decode_predicted.
 void decode_block(Codec codec, std::span<const std::byte> stored, std::span<std::byte> out,
                   std::size_t element_size, std::size_t components = 1);
 

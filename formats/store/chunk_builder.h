@@ -4,6 +4,8 @@
 // compact in space; every column is cut into bricks, encoded in parallel and checksummed.
 
 #include <filesystem>
+#include <memory>
+#include <optional>
 #include <vector>
 
 #include "formats/store/manifest.h"
@@ -18,6 +20,13 @@ struct ChunkLayout {
     int zstd_level = 1;
     /// Also write the particle-major copy for trajectories (track_frames.h).
     bool tracks = false;
+    /// How particle columns after a chunk's first step are predicted from the step before:
+    /// predicted_pack, predicted_zstd, or raw for not at all (every block stands alone).
+    Codec predicted_codec = Codec::predicted_pack;
+    /// The attribute whose values at both steps predict positions (trapezoid rule), if any.
+    std::optional<std::size_t> velocity_attribute;
+    /// The ID index (sorted IDs, their rows, the row IDs) compressed with zstd instead of raw.
+    bool compact_index = false;
 };
 
 struct BuiltChunk {
@@ -34,9 +43,37 @@ struct BuiltChunk {
     std::vector<std::vector<PartInfo>> topology_parts;
 };
 
-/// Writes `steps` to `file` (temporary name, then committed). `topology_here[i]`: step i's part
-/// elements are stored (its topology differs from the previous step's). Throws ValueError for
-/// inconsistent input (duplicate IDs in a step, attribute sizes that do not match the count).
+class ChunkWriter;
+class ChunkRowMap;
+
+/// Builds one chunk file from its steps as they arrive: each step's blocks are encoded and
+/// written when it is added (all but the last, partly filled brick of the rows known so far,
+/// which a particle appearing later may still join), so that reading the next step overlaps
+/// with writing this one and memory holds two steps, not the chunk (unless it has tracks).
+class ChunkBuilder {
+  public:
+    /// Writes to `file` (a temporary name, committed by finish()).
+    ChunkBuilder(std::filesystem::path file, ChunkLayout layout);
+    ChunkBuilder(ChunkBuilder&&) noexcept;
+    ChunkBuilder& operator=(ChunkBuilder&&) noexcept;
+    ~ChunkBuilder();
+
+    /// The chunk's next step; `topology_here`: its part elements are stored (they differ from
+    /// the previous step's). Throws ValueError for inconsistent input (an ID listed twice,
+    /// attribute sizes that do not match the count).
+    void add(const StepContent& step, bool topology_here);
+    [[nodiscard]] std::size_t steps() const;
+    /// Writes what is left (the ID index, the last bricks, each step's spatial index) and
+    /// commits the file. A builder without steps is a ValueError.
+    BuiltChunk finish();
+
+  private:
+    struct State;
+    std::unique_ptr<State> state_;
+};
+
+/// Writes `steps` to `file` with a ChunkBuilder. `topology_here[i]`: step i's part elements are
+/// stored.
 BuiltChunk write_chunk(const std::filesystem::path& file, const ChunkLayout& layout,
                        const std::vector<StepContent>& steps,
                        const std::vector<bool>& topology_here);

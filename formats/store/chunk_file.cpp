@@ -188,7 +188,7 @@ std::vector<BlockEntry> parse_directory(std::span<const std::byte> bytes, std::u
         e.raw_size = get<std::uint64_t>(bytes, at + 32);
         e.hash = get<std::uint64_t>(bytes, at + 40);
         at += kEntryFixedSize;
-        if (!known_kind(kind) || codec > 5 || type > 6 || e.components == 0 ||
+        if (!known_kind(kind) || codec > 7 || type > 6 || e.components == 0 ||
             name_length > kMaxNameLength || at + name_length > bytes.size()) {
             throw ValueError(fmt::format("directory entry {} is malformed", i));
         }
@@ -247,11 +247,12 @@ void ChunkWriter::add(BlockKey key, ValueType type, std::uint8_t components, std
     e.type = type;
     e.components = components;
     e.offset = offset_;
-    e.stored_size = block.bytes.size();
+    const auto stored = block.stored();
+    e.stored_size = stored.size();
     e.raw_size = raw_size;
-    e.hash = checksum(block.bytes);
-    file_.write_at(offset_, block.bytes.data(), block.bytes.size());
-    offset_ += block.bytes.size();
+    e.hash = checksum(stored);
+    file_.write_at(offset_, stored.data(), stored.size());
+    offset_ += stored.size();
     raw_bytes_ += raw_size;
     entries_.push_back(std::move(e));
 }
@@ -466,6 +467,11 @@ void ChunkReader::read(const BlockEntry& entry, std::span<std::byte> out) const 
     // memory speed where the first touch of mapped pages costs a page fault each (about 2 GB/s
     // in the virtual machine we measured on). A raw block lands in `out` directly.
     const auto at = entry_index(entry);
+    if (is_predicted(entry.codec)) {
+        throw FormatError(path_.string(), std::nullopt, entry.offset,
+                          fmt::format("{} is predicted: it decodes only with the step before it",
+                                      describe(entry)));
+    }
     thread_local std::vector<std::byte> buffer;
     std::span<std::byte> stored = out;
     if (entry.codec != Codec::raw) {
@@ -492,6 +498,32 @@ void ChunkReader::read(const BlockEntry& entry, std::span<std::byte> out) const 
     }
     try {
         decode_block(entry.codec, stored, out, value_size(entry.type), entry.components);
+    } catch (const ValueError& e) {
+        throw FormatError(path_.string(), std::nullopt, entry.offset,
+                          fmt::format("{}: {}", describe(entry), e.what()));
+    }
+}
+
+PredictedHeader ChunkReader::predicted_header_of(const BlockEntry& entry) const {
+    try {
+        return predicted_header(stored_bytes(entry));
+    } catch (const ValueError& e) {
+        throw FormatError(path_.string(), std::nullopt, entry.offset,
+                          fmt::format("{}: {}", describe(entry), e.what()));
+    }
+}
+
+void ChunkReader::read_predicted(const BlockEntry& entry, const Prediction& prediction,
+                                 std::span<float> out) const {
+    if (out.size_bytes() != entry.raw_size || entry.type != ValueType::float32 ||
+        !is_predicted(entry.codec)) {
+        throw FormatError(path_.string(), std::nullopt, entry.offset,
+                          fmt::format("{} is not a predicted float32 block of {} bytes",
+                                      describe(entry), out.size_bytes()));
+    }
+    const auto stored = stored_bytes(entry);
+    try {
+        decode_predicted(entry.codec, stored, entry.components, prediction, out);
     } catch (const ValueError& e) {
         throw FormatError(path_.string(), std::nullopt, entry.offset,
                           fmt::format("{}: {}", describe(entry), e.what()));

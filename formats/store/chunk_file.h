@@ -16,6 +16,7 @@
 
 #include "core/staged_file.h"
 #include "formats/store/block_codec.h"
+#include "formats/store/predicted_codec.h"
 
 namespace granary::store {
 
@@ -131,8 +132,15 @@ class ChunkReader {
     /// The entry for `key`, or nullptr.
     [[nodiscard]] const BlockEntry* find(const BlockKey& key) const;
     /// Reads, checks and decodes `entry` into `out` (entry.raw_size bytes). Throws FormatError
-    /// naming the file, the byte offset and the block when the checksum does not match.
+    /// naming the file, the byte offset and the block when the checksum does not match, or when
+    /// the block is predicted (read_predicted, through BrickColumns).
     void read(const BlockEntry& entry, std::span<std::byte> out) const;
+    /// The header of a predicted block (checksum checked): what it is predicted from.
+    [[nodiscard]] PredictedHeader predicted_header_of(const BlockEntry& entry) const;
+    /// Reads, checks and decodes a predicted block against `prediction` (what its header
+    /// names, decoded by the caller) into `out` (entry.raw_size bytes).
+    void read_predicted(const BlockEntry& entry, const Prediction& prediction,
+                        std::span<float> out) const;
     /// The first `out.size()` bytes of the block (whole tuples), decoding no further than needed.
     void read_prefix(const BlockEntry& entry, std::span<std::byte> out) const;
     /// The tuples of `rows` (ascending) into their places in `out` (see decode_block_rows).

@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "core/error.h"
+#include "formats/store/brick_columns.h"
 #include "formats/store/chunk_builder.h"
 #include "formats/store/track_frames.h"
 
@@ -16,6 +17,18 @@ namespace granary::store {
 
 struct Store::ChunkIndex {
     std::vector<std::uint64_t> row_ids;  ///< the ID of every row of the chunk
+};
+
+struct Store::ColumnCache {
+    struct Brick {
+        explicit Brick(BrickColumns c) : columns(std::move(c)) {}
+        std::mutex mutex;  // one thread decodes a brick's chain at a time
+        BrickColumns columns;
+    };
+    std::size_t chunk = 0;
+    std::shared_ptr<const ChunkReader> reader;
+    bool predicted = false;  // else every block decodes alone, straight into the output
+    std::vector<std::unique_ptr<Brick>> bricks;
 };
 
 namespace {
@@ -154,13 +167,15 @@ Store::Store(Store&& o) noexcept
     : path_(std::move(o.path_)),
       manifest_(std::move(o.manifest_)),
       chunks_(std::move(o.chunks_)),
-      last_index_(std::move(o.last_index_)) {}
+      last_index_(std::move(o.last_index_)),
+      last_columns_(std::move(o.last_columns_)) {}
 
 Store& Store::operator=(Store&& o) noexcept {
     path_ = std::move(o.path_);
     manifest_ = std::move(o.manifest_);
     chunks_ = std::move(o.chunks_);
     last_index_ = std::move(o.last_index_);
+    last_columns_ = std::move(o.last_columns_);
     return *this;
 }
 
@@ -217,6 +232,66 @@ const BlockEntry& Store::entry(const ChunkReader& c, const BlockKey& key, std::s
                                       block_kind_name(key.kind), key.name, key.index));
     }
     return *e;
+}
+
+std::shared_ptr<Store::ColumnCache> Store::column_cache(
+    std::size_t number, const std::shared_ptr<const ChunkReader>& reader) const {
+    std::lock_guard lock(mutex_);
+    if (last_columns_ && last_columns_->chunk == number && last_columns_->reader == reader) {
+        return last_columns_;
+    }
+    auto cache = std::make_shared<ColumnCache>();
+    cache->chunk = number;
+    cache->reader = reader;
+    cache->predicted = has_predicted_blocks(*reader);
+    const std::size_t R = manifest_.chunks[number].rows;
+    const std::size_t B = manifest_.brick_rows;
+    if (cache->predicted) {
+        for (std::size_t first = 0, b = 0; first < R; first += B, ++b) {
+            cache->bricks.push_back(std::make_unique<ColumnCache::Brick>(
+                BrickColumns(*reader, manifest_.attributes, static_cast<std::uint32_t>(b),
+                             std::min(B, R - first))));
+        }
+    }
+    last_columns_ = cache;
+    return cache;
+}
+
+void Store::read_column(ColumnCache& cache, std::size_t attribute, std::uint32_t step,
+                        std::uint32_t brick, std::span<float> out,
+                        std::span<const std::uint32_t> rows) const {
+    const auto& c = *cache.reader;
+    if (!cache.predicted) {
+        const auto& e = entry(c, {BlockKind::column, step, brick, manifest_.attributes[attribute].name},
+                              manifest_.chunks[cache.chunk].first_step + step);
+        if (e.raw_size != out.size_bytes()) {
+            throw FormatError(c.path().string(), std::nullopt, e.offset,
+                              fmt::format("column '{}' brick {}: {} bytes, expected {}",
+                                          manifest_.attributes[attribute].name, brick, e.raw_size,
+                                          out.size_bytes()));
+        }
+        if (rows.empty()) {
+            c.read(e, std::as_writable_bytes(out));
+        } else {
+            c.read_rows(e, std::as_writable_bytes(out), rows);
+        }
+        return;
+    }
+    if (brick >= cache.bricks.size()) {
+        throw FormatError(c.path().string(), std::nullopt, std::nullopt,
+                          fmt::format("brick {} of a chunk of {} bricks", brick,
+                                      cache.bricks.size()));
+    }
+    auto& b = *cache.bricks[brick];
+    std::lock_guard lock(b.mutex);
+    const auto values = b.columns.at(attribute, step);
+    if (values.size() != out.size()) {
+        throw FormatError(c.path().string(), std::nullopt, std::nullopt,
+                          fmt::format("column '{}' brick {}: {} values, expected {}",
+                                      manifest_.attributes[attribute].name, brick, values.size(),
+                                      out.size()));
+    }
+    std::copy(values.begin(), values.end(), out.begin());
 }
 
 std::shared_ptr<const Store::ChunkIndex> Store::row_ids(std::size_t number) const {
@@ -311,6 +386,12 @@ void Store::read_step_into(std::size_t step, const std::vector<std::string>& att
             for (const auto& n : names) {
                 columns.push_back(manifest_.attribute(n));
             }
+            std::vector<std::size_t> attribute_index;
+            for (const auto* column : columns) {
+                attribute_index.push_back(
+                    static_cast<std::size_t>(column - manifest_.attributes.data()));
+            }
+            const auto cache = column_cache(info.chunk, c_reader);
             if (!box && presence.empty()) {
                 // Every row present and wanted: each block decodes straight into the output,
                 // the row IDs too (from the mapped chunk: no cached copy to copy again).
@@ -343,16 +424,8 @@ void Store::read_step_into(std::size_t step, const std::vector<std::string>& att
                     const std::size_t first = b * B * nc;
                     const std::size_t n = (std::min(R, (b + 1) * B) - b * B) * nc;
                     auto& out = a == 0 ? p.position : p.attributes[a - 1];
-                    const auto& e = entry(
-                        c, {BlockKind::column, si, static_cast<std::uint32_t>(b), columns[a]->name},
-                        step);
-                    if (e.raw_size != n * sizeof(float)) {
-                        throw FormatError(
-                            c.path().string(), std::nullopt, e.offset,
-                            fmt::format("column '{}' brick {}: {} bytes, expected {}",
-                                        columns[a]->name, b, e.raw_size, n * sizeof(float)));
-                    }
-                    c.read(e, std::as_writable_bytes(std::span<float>(out.data() + first, n)));
+                    read_column(*cache, attribute_index[a], si, static_cast<std::uint32_t>(b),
+                                std::span<float>(out.data() + first, n));
                 });
                 if (R != info.particles) {
                     throw FormatError(
@@ -376,17 +449,10 @@ void Store::read_step_into(std::size_t step, const std::vector<std::string>& att
                 auto& piece = pieces[k];
                 std::vector<std::vector<float>> decoded(columns.size());
                 for (std::size_t a = 0; a < columns.size(); ++a) {
-                    const auto& e = entry(
-                        c, {BlockKind::column, si, static_cast<std::uint32_t>(b), columns[a]->name},
-                        step);
                     const auto nc = static_cast<std::size_t>(columns[a]->components);
-                    if (e.raw_size != n * nc * sizeof(float)) {
-                        throw FormatError(
-                            c.path().string(), std::nullopt, e.offset,
-                            fmt::format("column '{}' brick {}: {} bytes, expected {}",
-                                        columns[a]->name, b, e.raw_size, n * nc * sizeof(float)));
-                    }
-                    decoded[a] = c.read_values<float>(e);
+                    decoded[a].resize(n * nc);
+                    read_column(*cache, attribute_index[a], si, static_cast<std::uint32_t>(b),
+                                decoded[a]);
                 }
                 for (std::size_t r = 0; r < n; ++r) {
                     if ((presence.empty() || presence[first + r] != 0) &&
@@ -462,6 +528,10 @@ Trajectories Store::read_trajectories(std::span<const std::uint64_t> ids, std::s
     for (const auto& n : t.attribute_names) {
         columns.push_back(manifest_.attribute(n));
         t.components.push_back(columns.back()->components);
+    }
+    std::vector<std::size_t> attribute_index;
+    for (const auto* column : columns) {
+        attribute_index.push_back(static_cast<std::size_t>(column - manifest_.attributes.data()));
     }
     const std::size_t P = t.ids.size();
     t.present.assign(P * t.steps, 0);
@@ -545,6 +615,7 @@ Trajectories Store::read_trajectories(std::span<const std::uint64_t> ids, std::s
                     return;
                 }
                 order_by_row(wanted, R);
+                const auto cache = column_cache(cn, c_reader);
                 // The bricks that hold them, each with its run of `wanted`.
                 std::vector<std::pair<std::size_t, std::size_t>>
                     bricks;  // (brick, first in wanted)
@@ -590,22 +661,12 @@ Trajectories Store::read_trajectories(std::span<const std::uint64_t> ids, std::s
                             buffer.resize(per_step * n_steps);
                         }
                         for (std::size_t step = s0; step <= s1; ++step) {
-                            const auto& e = entry(c,
-                                                  {BlockKind::column,
-                                                   static_cast<std::uint32_t>(step - ci.first_step),
-                                                   static_cast<std::uint32_t>(b), columns[a]->name},
-                                                  step);
-                            if (e.raw_size != per_step * sizeof(float)) {
-                                throw FormatError(c.path().string(), std::nullopt, e.offset,
-                                                  fmt::format("column '{}' brick {}: {} bytes, "
-                                                              "expected {}",
-                                                              columns[a]->name, b, e.raw_size,
-                                                              per_step * sizeof(float)));
-                            }
                             // Only the wanted rows (compressed blocks: up to the last one).
-                            c.read_rows(e,
-                                        std::as_writable_bytes(std::span<float>(
-                                            buffer.data() + (step - s0) * per_step, per_step)),
+                            read_column(*cache, attribute_index[a],
+                                        static_cast<std::uint32_t>(step - ci.first_step),
+                                        static_cast<std::uint32_t>(b),
+                                        std::span<float>(buffer.data() + (step - s0) * per_step,
+                                                         per_step),
                                         local_rows);
                         }
                         float* out = a == 0 ? t.position.data() : t.attributes[a - 1].data();

@@ -68,12 +68,22 @@ class Store {
 
   private:
     struct ChunkIndex;
+    struct ColumnCache;
     Store() = default;
     /// The reader of chunk `number`; at most kOpenChunks stay open (one descriptor each).
     [[nodiscard]] std::shared_ptr<const ChunkReader> chunk(std::size_t number) const;
     [[nodiscard]] std::shared_ptr<const ChunkIndex> row_ids(std::size_t number) const;
     [[nodiscard]] const BlockEntry& entry(const ChunkReader& c, const BlockKey& key,
                                           std::size_t step) const;
+    /// The decoded columns of chunk `number` (predicted blocks decode from the step before):
+    /// kept for the chunk read last, so that reading its steps in order decodes each block once.
+    [[nodiscard]] std::shared_ptr<ColumnCache> column_cache(
+        std::size_t number, const std::shared_ptr<const ChunkReader>& reader) const;
+    /// Column `attribute` (manifest index) of brick `brick` at step `step` of the cache's chunk
+    /// into `out` (the brick's values): only the tuples of `rows` (ascending) when given.
+    void read_column(ColumnCache& cache, std::size_t attribute, std::uint32_t step,
+                     std::uint32_t brick, std::span<float> out,
+                     std::span<const std::uint32_t> rows = {}) const;
 
     std::filesystem::path path_;
     Manifest manifest_;
@@ -81,6 +91,7 @@ class Store {
     // Open chunk readers, most recently used last.
     mutable std::vector<std::pair<std::size_t, std::shared_ptr<const ChunkReader>>> chunks_;
     mutable std::pair<std::size_t, std::shared_ptr<const ChunkIndex>> last_index_;
+    mutable std::shared_ptr<ColumnCache> last_columns_;
 };
 
 }  // namespace granary::store

@@ -5,10 +5,12 @@
 
 #include <algorithm>
 #include <cstring>
+#include <map>
 #include <memory>
 #include <set>
 
 #include "core/error.h"
+#include "formats/store/brick_columns.h"
 #include "formats/store/chunk_builder.h"
 #include "formats/store/chunk_file.h"
 #include "formats/store/track_frames.h"
@@ -155,16 +157,17 @@ class ChunkCheck {
                     e.raw_size, info_.seal.raw_bytes);
                 return;
             }
+            if (is_predicted(e.codec)) {
+                return;  // decoded with the step before it, below
+            }
             try {
                 std::vector<std::byte> buffer(e.raw_size);
                 reader_->read(e, buffer);
             } catch (const Error& err) {
-                failure[i] = without_path(err.what(), reader_->path());
-                if (failure[i].empty()) {
-                    failure[i] = "cannot be read";
-                }
+                failure[i] = failure_text(err);
             }
         });
+        decode_predicted_chains(failure);
         for (std::size_t i = 0; i < entries.size(); ++i) {
             const auto& e = entries[i];
             ++out_.blocks_checked;
@@ -179,6 +182,63 @@ class ChunkCheck {
                         fmt::format("a block for step {} of a chunk the manifest lists with {} "
                                     "steps",
                                     e.key.step, steps_.size()));
+            }
+        }
+    }
+
+    std::string failure_text(const Error& err) const {
+        auto text = without_path(err.what(), reader_->path());
+        return text.empty() ? "cannot be read" : text;
+    }
+
+    // Predicted column blocks decode only from the same brick's step before: each brick's
+    // columns are decoded from the chunk's first step on. A block that fails stops its chain;
+    // the blocks after it are reported as undecodable.
+    void decode_predicted_chains(std::vector<std::string>& failure) {
+        const auto& entries = reader_->entries();
+        if (!has_predicted_blocks(*reader_)) {
+            return;
+        }
+        std::map<BlockKey, std::size_t> index;
+        std::set<std::uint32_t> bricks;
+        for (std::size_t i = 0; i < entries.size(); ++i) {
+            if (entries[i].key.kind == BlockKind::column) {
+                index[entries[i].key] = i;
+                bricks.insert(entries[i].key.index);
+            }
+        }
+        const std::vector<std::uint32_t> list(bricks.begin(), bricks.end());
+        tbb::parallel_for(std::size_t{0}, list.size(),
+                          [&](std::size_t k) { decode_brick_chain(list[k], index, failure); });
+    }
+
+    void decode_brick_chain(std::uint32_t brick, const std::map<BlockKey, std::size_t>& index,
+                            std::vector<std::string>& failure) {
+        const auto first = index.find({BlockKind::column, 0, brick, m_.attributes[0].name});
+        if (first == index.end()) {
+            return;  // reported as missing by the step checks
+        }
+        const std::size_t rows = reader_->entries()[first->second].raw_size / 12;
+        BrickColumns columns(*reader_, m_.attributes, brick, rows);
+        for (std::size_t a = 0; a < m_.attributes.size(); ++a) {
+            std::string broken;
+            for (std::uint32_t s = 0; s < steps_.size(); ++s) {
+                const auto at = index.find({BlockKind::column, s, brick, m_.attributes[a].name});
+                if (at == index.end()) {
+                    break;
+                }
+                if (!broken.empty()) {
+                    failure[at->second] = broken;
+                    continue;
+                }
+                try {
+                    (void)columns.at(a, s);
+                } catch (const Error& err) {
+                    failure[at->second] = failure_text(err);
+                    broken = fmt::format("cannot be decoded: it is predicted from step {}'s "
+                                         "block, which cannot",
+                                         s);
+                }
             }
         }
     }

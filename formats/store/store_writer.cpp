@@ -78,6 +78,8 @@ StoreWriter::StoreWriter(std::filesystem::path path, Manifest header, const Stor
     manifest_.steps_per_chunk = options.steps_per_chunk;
     manifest_.tracks = options.tracks;
     zstd_level_ = options.zstd_level;
+    predicted_codec_ = options.predicted_codec;
+    compact_index_ = options.compact_index;
     manifest_.chunks.clear();
     manifest_.steps.clear();
     manifest_.topologies.clear();
@@ -108,20 +110,47 @@ std::filesystem::path StoreWriter::folder() const {
     return staged_ ? staged_->path() : path_;
 }
 
-BuiltChunk StoreWriter::build(std::size_t number, const std::vector<StepContent>& steps,
-                              const std::vector<bool>& topology_here) const {
+ChunkBuilder StoreWriter::start_chunk(std::size_t number) const {
     ChunkLayout layout;
     layout.brick_rows = manifest_.brick_rows;
     layout.attributes = manifest_.attributes;
     layout.part_variables = manifest_.part_variables;
     layout.tracks = manifest_.tracks;
     layout.zstd_level = zstd_level_;
-    auto built = write_chunk(folder() / chunk_file_name(number), layout, steps, topology_here);
+    layout.predicted_codec = predicted_codec_;
+    layout.compact_index = compact_index_;
+    layout.velocity_attribute = velocity_attribute_;
+    return ChunkBuilder(folder() / chunk_file_name(number), std::move(layout));
+}
+
+BuiltChunk StoreWriter::finish_chunk(std::size_t number, ChunkBuilder builder) const {
+    auto built = builder.finish();
     built.info.file = chunk_file_name(number);
-    for (std::size_t i = 0; i < steps.size(); ++i) {
-        built.steps[i].time = steps[i].particles.time;
-    }
     return built;
+}
+
+BuiltChunk StoreWriter::build(std::size_t number, const std::vector<StepContent>& steps,
+                              const std::vector<bool>& topology_here) const {
+    if (steps.empty() || topology_here.size() != steps.size()) {
+        throw ValueError("a chunk needs at least one step and a topology flag per step");
+    }
+    auto builder = start_chunk(number);
+    for (std::size_t s = 0; s < steps.size(); ++s) {
+        builder.add(steps[s], topology_here[s]);
+    }
+    return finish_chunk(number, std::move(builder));
+}
+
+void StoreWriter::predict_positions_from(const std::string& attribute) {
+    for (std::size_t a = 1; a < manifest_.attributes.size(); ++a) {
+        if (manifest_.attributes[a].name == attribute && manifest_.attributes[a].components == 3) {
+            velocity_attribute_ = a;
+            return;
+        }
+    }
+    throw ValueError(fmt::format("the store has no 3-component attribute '{}' to predict "
+                                 "positions with",
+                                 attribute));
 }
 
 void StoreWriter::commit(BuiltChunk chunk) {

@@ -33,6 +33,13 @@ struct StoreOptions {
     /// frames, so trajectories of scattered particles read a few kB per particle and chunk
     /// instead of a block of every brick (costs about the raw size of the columns once more).
     bool tracks = false;
+    /// How particle columns after a chunk's first step are coded from the step before
+    /// (predicted_codec.h): predicted_pack (fast), predicted_zstd (compact), raw (not at all:
+    /// every block decodes alone).
+    Codec predicted_codec = Codec::predicted_pack;
+    /// The ID index compressed (zstd) instead of raw: 20 bytes a row and chunk fewer, a slower
+    /// first read of each chunk.
+    bool compact_index = false;
 };
 
 /// The lock file inside a store, held by whichever process writes it.
@@ -70,9 +77,17 @@ class StoreWriter {
     /// numbers). Nothing is listed until commit().
     [[nodiscard]] BuiltChunk build(std::size_t number, const std::vector<StepContent>& steps,
                                    const std::vector<bool>& topology_here) const;
+    /// The same, step by step: a builder for chunk `number`, to add() steps to and give back
+    /// to finish_chunk(); what commit() then lists.
+    [[nodiscard]] ChunkBuilder start_chunk(std::size_t number) const;
+    [[nodiscard]] BuiltChunk finish_chunk(std::size_t number, ChunkBuilder builder) const;
     /// Lists a built chunk; chunks must be committed in order. In append mode the manifest is
     /// replaced on disk at once.
     void commit(BuiltChunk chunk);
+    /// Positions are predicted with `attribute` (a float32 × 3 velocity) at both steps; without
+    /// it, from the previous position alone. Throws ValueError for an attribute the store does
+    /// not have as 3 components.
+    void predict_positions_from(const std::string& attribute);
     /// Records what the tracker did (IDs from --ids track).
     void set_tracking_stats(std::uint64_t linked, std::uint64_t ambiguous, std::uint64_t born,
                             std::uint64_t ended, double expected_wrong);
@@ -87,7 +102,12 @@ class StoreWriter {
     std::optional<FileLock> lock_;  // first: released after everything else is done
     std::unique_ptr<StagedDirectory> staged_;
     Manifest manifest_;
-    int zstd_level_ = 1;  // not in the manifest: an append uses the default
+    // How chunks are coded: not in the manifest (each block records its codec), so an append
+    // uses the defaults.
+    int zstd_level_ = 1;
+    Codec predicted_codec_ = Codec::predicted_pack;
+    bool compact_index_ = false;
+    std::optional<std::size_t> velocity_attribute_;
     bool appending_ = false;
 };
 

@@ -174,22 +174,32 @@ TEST(StoreCorruption, AFlippedColumnByteNamesChunkStepAndColumnAndSparesEveryOth
     EXPECT_THAT(message, HasSubstr(fmt::format("reading step {} ", step)));
     EXPECT_THAT(message, HasSubstr("column block 'velocity'"));
     EXPECT_THAT(message, HasSubstr("checksum"));
-    // The step's other columns are intact, and so is every other step.
-    expect_bit_exact(store, run, step, {"radius", "angular_velocity", "material"});
+    // The step's positions are predicted with its velocity (docs/store-format.md §Predicted
+    // blocks), so they cannot be read either; every other step is intact (step 3 is the last of
+    // its chunk: no later step is predicted from it).
+    EXPECT_THAT(thrown<FormatError>([&] { (void)store.read_step(step, {"radius"}); }),
+                HasSubstr("column block 'velocity'"));
     for (std::size_t s = 0; s < static_cast<std::size_t>(kSteps); ++s) {
         if (s != step) {
             expect_bit_exact(store, run, s);
         }
     }
     const auto report = verify_store(store);
-    ASSERT_EQ(report.problems.size(), 1u);
-    EXPECT_EQ(report.problems_found, 1u);
-    const auto& p = report.problems[0];
-    EXPECT_EQ(p.file, "chunks/c000001.gch");
-    EXPECT_EQ(p.step, std::optional<std::size_t>(step));
-    EXPECT_EQ(p.block, "column 'velocity' brick 1");
+    ASSERT_EQ(report.problems.size(), 2u);
+    EXPECT_EQ(report.problems_found, 2u);
+    std::map<std::string, VerifyProblem> by_block;
+    for (const auto& p : report.problems) {
+        EXPECT_EQ(p.file, "chunks/c000001.gch");
+        EXPECT_EQ(p.step, std::optional<std::size_t>(step));
+        by_block[p.block] = p;
+    }
+    ASSERT_EQ(by_block.count("column 'velocity' brick 1"), 1u);
+    ASSERT_EQ(by_block.count("column 'position' brick 1"), 1u);
+    const auto& p = by_block["column 'velocity' brick 1"];
     EXPECT_THAT(p.reason, HasSubstr("checksum"));
     EXPECT_THAT(p.reason, HasSubstr(fmt::format("byte {}", block_offset)));
+    EXPECT_THAT(by_block["column 'position' brick 1"].reason,
+                HasSubstr("column block 'velocity'"));
     EXPECT_EQ(report.steps_intact, static_cast<std::size_t>(kSteps - 1));
 }
 
@@ -208,8 +218,9 @@ TEST(StoreCorruption, DamageAfterABlockWasReadIsFoundByVerifyAndByTheNextOpen) {
         flip_byte(sample.store / info.file, e->offset + e->stored_size / 2);
     }
     const auto report = verify_store(store);
-    ASSERT_EQ(report.problems.size(), 1u);
-    EXPECT_EQ(report.problems[0].block, "column 'velocity' brick 1");
+    ASSERT_EQ(report.problems.size(), 2u);  // the velocity, and the positions predicted with it
+    EXPECT_THAT(report.problems[0].reason + report.problems[1].reason,
+                HasSubstr("column block 'velocity'"));
     const auto fresh = Store::open(sample.store);
     const auto message = thrown<FormatError>([&] { (void)fresh.read_step(3); });
     EXPECT_THAT(message, HasSubstr("column block 'velocity'"));

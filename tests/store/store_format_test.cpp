@@ -28,7 +28,7 @@ std::vector<T> round_trip(const std::vector<T>& values, Codec preferred, Codec* 
         *used = encoded.codec;
     }
     std::vector<T> out(values.size());
-    decode_block(encoded.codec, encoded.bytes, std::as_writable_bytes(std::span<T>(out)),
+    decode_block(encoded.codec, encoded.stored(), std::as_writable_bytes(std::span<T>(out)),
                  sizeof(T));
     return out;
 }
@@ -87,7 +87,7 @@ TEST(BlockCodec, LongRunsOfEqualTuplesTakeTheRunsCodecAndDamagedRunsAreRefused) 
     ASSERT_EQ(encoded.codec, Codec::runs);
     EXPECT_EQ(encoded.bytes.size(), 3u * (4 + 12));  // zeros, 0.5, zeros
     std::vector<float> out(spin.size());
-    decode_block(encoded.codec, encoded.bytes, std::as_writable_bytes(std::span<float>(out)), 4, 3);
+    decode_block(encoded.codec, encoded.stored(), std::as_writable_bytes(std::span<float>(out)), 4, 3);
     EXPECT_EQ(std::memcmp(out.data(), spin.data(), spin.size() * 4), 0);
     // Counts that overrun the block, or stop short of it, never decode.
     auto bad = encoded.bytes;
@@ -143,7 +143,7 @@ TEST(BlockCodec, APrefixDecodesToTheFirstValuesOfTheBlockWithEveryCodec) {
         ASSERT_EQ(encoded.codec, c.expected) << codec_name(c.expected);
         for (const std::size_t rows : {1u, 7u, 2050u, 4096u}) {
             std::vector<float> out(rows * c.components, -1.0f);
-            decode_block_prefix(encoded.codec, encoded.bytes,
+            decode_block_prefix(encoded.codec, encoded.stored(),
                                 std::as_writable_bytes(std::span<float>(out)), raw.size(), 4,
                                 c.components);
             EXPECT_EQ(std::memcmp(out.data(), c.values->data(), out.size() * 4), 0)
@@ -156,7 +156,7 @@ TEST(BlockCodec, APrefixDecodesToTheFirstValuesOfTheBlockWithEveryCodec) {
         const auto encoded = encode_block(raw, 4, c.preferred, 1, c.components);
         const std::vector<std::uint32_t> rows = {0, 3, 1999, 2000, 2099, 2100, 4095};
         std::vector<float> out(c.values->size(), -1.0f);
-        decode_block_rows(encoded.codec, encoded.bytes,
+        decode_block_rows(encoded.codec, encoded.stored(),
                           std::as_writable_bytes(std::span<float>(out)), raw.size(), 4,
                           c.components, rows);
         for (const auto r : rows) {
@@ -185,7 +185,7 @@ TEST(BlockCodec, DamagedBytesNeverDecodeSilentlyShort) {
     ASSERT_EQ(encoded.codec, Codec::shuffle_zstd);
     encoded.bytes.resize(encoded.bytes.size() / 2);
     std::vector<float> out(v.size());
-    EXPECT_THROW(decode_block(encoded.codec, encoded.bytes,
+    EXPECT_THROW(decode_block(encoded.codec, encoded.stored(),
                               std::as_writable_bytes(std::span<float>(out)), 4),
                  ValueError);
     EXPECT_THROW(encode_block(std::as_bytes(std::span<const float>(v)).first(7), 4, Codec::raw),

@@ -1,0 +1,220 @@
+#include "formats/store/chunk_rows.h"
+
+#include <fmt/format.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+#include <tbb/parallel_sort.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "core/error.h"
+
+namespace granary::store {
+namespace {
+
+// A table over the ID range costs 4 bytes per possible ID: worth it while the range is within a
+// few times the particles (solvers number them nearly densely), and far cheaper than hashing.
+constexpr std::uint64_t kDenseRangePerRow = 4;
+constexpr std::uint64_t kDenseRangeFloor = 1u << 16;
+
+using MinMax = std::pair<std::uint64_t, std::uint64_t>;
+
+MinMax id_bounds(std::span<const std::uint64_t> ids) {
+    return tbb::parallel_reduce(
+        tbb::blocked_range<std::size_t>(0, ids.size(), 1 << 14),
+        MinMax{std::numeric_limits<std::uint64_t>::max(), 0},
+        [&](const tbb::blocked_range<std::size_t>& b, MinMax m) {
+            for (std::size_t i = b.begin(); i != b.end(); ++i) {
+                m.first = std::min(m.first, ids[i]);
+                m.second = std::max(m.second, ids[i]);
+            }
+            return m;
+        },
+        [](MinMax a, MinMax b) {
+            return MinMax{std::min(a.first, b.first), std::max(a.second, b.second)};
+        });
+}
+
+// Spreads the low 21 bits of v so that two zero bits follow each.
+std::uint64_t spread_bits(std::uint64_t v) {
+    v &= 0x1fffff;
+    v = (v | v << 32) & 0x1f00000000ffffull;
+    v = (v | v << 16) & 0x1f0000ff0000ffull;
+    v = (v | v << 8) & 0x100f00f00f00f00full;
+    v = (v | v << 4) & 0x10c30c30c30c30c3ull;
+    v = (v | v << 2) & 0x1249249249249249ull;
+    return v;
+}
+
+using Box = std::array<double, 6>;
+
+std::uint64_t morton(const float* p, const Box& box) {
+    std::uint64_t code = 0;
+    for (int a = 0; a < 3; ++a) {
+        const double extent = box[a + 3] - box[a];
+        double t = extent > 0.0 ? (static_cast<double>(p[a]) - box[a]) / extent : 0.0;
+        t = std::isfinite(t) ? std::clamp(t, 0.0, 1.0) : 0.0;
+        code |= spread_bits(static_cast<std::uint64_t>(t * 2097151.0)) << a;
+    }
+    return code;
+}
+
+Box finite_box(std::span<const std::uint32_t> which, std::span<const float> xyz) {
+    Box box = {std::numeric_limits<double>::max(),    std::numeric_limits<double>::max(),
+               std::numeric_limits<double>::max(),    std::numeric_limits<double>::lowest(),
+               std::numeric_limits<double>::lowest(), std::numeric_limits<double>::lowest()};
+    for (const auto i : which) {
+        for (int a = 0; a < 3; ++a) {
+            const float v = xyz[3 * i + a];
+            if (std::isfinite(v)) {
+                box[a] = std::min<double>(box[a], v);
+                box[a + 3] = std::max<double>(box[a + 3], v);
+            }
+        }
+    }
+    return box;
+}
+
+// The particles `which` (indices into the step) in the Morton order of their positions.
+void morton_order(std::vector<std::uint32_t>& which, std::span<const float> xyz) {
+    const Box box = finite_box(which, xyz);
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(which.size());
+    tbb::parallel_for(std::size_t{0}, which.size(), [&](std::size_t k) {
+        keyed[k] = {morton(xyz.data() + 3 * std::size_t{which[k]}, box), which[k]};
+    });
+    tbb::parallel_sort(keyed.begin(), keyed.end());
+    for (std::size_t k = 0; k < keyed.size(); ++k) {
+        which[k] = keyed[k].second;
+    }
+}
+
+[[noreturn]] void duplicate(std::size_t step, double time, std::uint64_t id) {
+    throw ValueError(
+        fmt::format("step {} of the chunk (t = {}) lists particle ID {} twice", step, time, id));
+}
+
+}  // namespace
+
+std::uint32_t ChunkRowMap::find(std::uint64_t id) const {
+    if (dense_) {
+        return id >= base_ && id - base_ < table_.size() ? table_[id - base_] : kNoRow;
+    }
+    const auto it = sparse_.find(id);
+    return it == sparse_.end() ? kNoRow : it->second;
+}
+
+void ChunkRowMap::reserve_range(std::span<const std::uint64_t> ids) {
+    if (!dense_ || ids.empty()) {
+        return;
+    }
+    auto [lo, hi] = id_bounds(ids);
+    if (!table_.empty()) {
+        lo = std::min(lo, base_);
+        hi = std::max(hi, base_ + table_.size() - 1);
+    }
+    const std::uint64_t span = hi - lo;
+    const std::uint64_t limit =
+        std::max<std::uint64_t>(kDenseRangePerRow * (rows() + ids.size()), kDenseRangeFloor);
+    if (span < limit && span < kNoRow) {
+        if (lo != base_ || span + 1 != table_.size()) {
+            std::vector<std::uint32_t> wider(span + 1, kNoRow);
+            std::copy(table_.begin(), table_.end(), wider.begin() + (base_ - lo));
+            table_ = std::move(wider);
+            base_ = lo;
+        }
+        return;
+    }
+    for (std::size_t v = 0; v < table_.size(); ++v) {
+        if (table_[v] != kNoRow) {
+            sparse_.emplace(base_ + v, table_[v]);
+        }
+    }
+    table_ = {};
+    dense_ = false;
+}
+
+void ChunkRowMap::add_rows(std::span<const std::uint64_t> ids, std::span<const float> xyz,
+                           std::vector<std::uint32_t>& rows, double time) {
+    std::vector<std::uint32_t> fresh;
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+        if (rows[i] == kNoRow) {
+            fresh.push_back(static_cast<std::uint32_t>(i));
+        }
+    }
+    if (row_ids_.size() + fresh.size() >= kNoRow) {
+        throw ValueError(fmt::format("{} particles in one chunk is too many",
+                                     row_ids_.size() + fresh.size()));
+    }
+    morton_order(fresh, xyz);
+    const auto stamp = static_cast<std::uint32_t>(steps_);
+    for (const auto i : fresh) {
+        if (find(ids[i]) != kNoRow) {  // given a row a moment ago: listed twice in this step
+            duplicate(steps_ - 1, time, ids[i]);
+        }
+        const auto row = static_cast<std::uint32_t>(row_ids_.size());
+        if (dense_) {
+            table_[ids[i] - base_] = row;
+        } else {
+            sparse_.emplace(ids[i], row);
+        }
+        row_ids_.push_back(ids[i]);
+        stamp_.push_back(stamp);
+        rows[i] = row;
+    }
+}
+
+std::vector<std::uint32_t> ChunkRowMap::add_step(std::span<const std::uint64_t> ids,
+                                                 std::span<const float> xyz, double time) {
+    ++steps_;
+    reserve_range(ids);
+    std::vector<std::uint32_t> rows(ids.size());
+    const auto stamp = static_cast<std::uint32_t>(steps_);
+    std::atomic<std::size_t> twice{std::numeric_limits<std::size_t>::max()};
+    tbb::parallel_for(std::size_t{0}, ids.size(), [&](std::size_t i) {
+        const auto row = find(ids[i]);
+        rows[i] = row;
+        if (row != kNoRow &&
+            std::atomic_ref<std::uint32_t>(stamp_[row]).exchange(stamp,
+                                                                  std::memory_order_relaxed) ==
+                stamp) {
+            twice.store(i, std::memory_order_relaxed);
+        }
+    });
+    if (const auto i = twice.load(); i != std::numeric_limits<std::size_t>::max()) {
+        duplicate(steps_ - 1, time, ids[i]);
+    }
+    add_rows(ids, xyz, rows, time);
+    return rows;
+}
+
+SortedIds ChunkRowMap::sorted() const {
+    SortedIds out;
+    out.ids.reserve(rows());
+    out.rows.reserve(rows());
+    if (dense_) {
+        for (std::size_t v = 0; v < table_.size(); ++v) {
+            if (table_[v] != kNoRow) {
+                out.ids.push_back(base_ + v);
+                out.rows.push_back(table_[v]);
+            }
+        }
+        return out;
+    }
+    std::vector<std::uint32_t> order(rows());
+    std::iota(order.begin(), order.end(), 0u);
+    tbb::parallel_sort(order.begin(), order.end(),
+                       [&](std::uint32_t a, std::uint32_t b) { return row_ids_[a] < row_ids_[b]; });
+    for (const auto r : order) {
+        out.ids.push_back(row_ids_[r]);
+        out.rows.push_back(r);
+    }
+    return out;
+}
+
+}  // namespace granary::store

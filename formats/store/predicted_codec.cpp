@@ -1,0 +1,267 @@
+// Compiled with -ffp-contract=off (formats/store/CMakeLists.txt): the prediction must round the
+// same on every machine that reads the store, so h · (v0 + v1) + x0 is never fused into an FMA.
+#include "formats/store/predicted_codec.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <bit>
+#include <cstring>
+
+#include "core/error.h"
+
+namespace granary::store {
+namespace {
+
+constexpr std::size_t kGroup = 32;  // values per bit-packed group: 32 × w bits = w words
+
+// Float bit patterns in the order of the floats they hold (-0 just below +0), so that the
+// difference of two keys counts the representable floats between them.
+std::uint32_t order_key(std::uint32_t bits) {
+    return (bits & 0x80000000u) != 0 ? ~bits : bits | 0x80000000u;
+}
+
+std::uint32_t from_order_key(std::uint32_t key) {
+    return (key & 0x80000000u) != 0 ? key & 0x7fffffffu : ~key;
+}
+
+std::uint32_t zigzag(std::uint32_t difference) {
+    const auto signed_difference = static_cast<std::int32_t>(difference);
+    return (difference << 1) ^ static_cast<std::uint32_t>(signed_difference >> 31);
+}
+
+std::uint32_t unzigzag(std::uint32_t z) {
+    return (z >> 1) ^ (0u - (z & 1u));
+}
+
+std::vector<std::uint32_t> residuals(std::span<const float> values, std::span<const float> guess) {
+    std::vector<std::uint32_t> z(values.size());
+    for (std::size_t i = 0; i < values.size(); ++i) {
+        const auto x = std::bit_cast<std::uint32_t>(values[i]);
+        const auto p = std::bit_cast<std::uint32_t>(guess[i]);
+        z[i] = zigzag(order_key(x) - order_key(p));
+    }
+    return z;
+}
+
+void restore(std::span<const std::uint32_t> z, std::span<const float> guess, std::span<float> out) {
+    for (std::size_t i = 0; i < out.size(); ++i) {
+        const auto p = std::bit_cast<std::uint32_t>(guess[i]);
+        out[i] = std::bit_cast<float>(from_order_key(order_key(p) + unzigzag(z[i])));
+    }
+}
+
+unsigned width_of(const std::uint32_t* group) {
+    std::uint32_t any = 0;
+    for (std::size_t j = 0; j < kGroup; ++j) {
+        any |= group[j];
+    }
+    return static_cast<unsigned>(std::bit_width(any));
+}
+
+// Group g of component plane k: the values (g·32 + j)·components + k, zero past the end.
+void gather_group(std::span<const std::uint32_t> z, std::size_t components, std::size_t k,
+                  std::size_t g, std::uint32_t* group) {
+    for (std::size_t j = 0; j < kGroup; ++j) {
+        const std::size_t i = (g * kGroup + j) * components + k;
+        group[j] = i < z.size() ? z[i] : 0;
+    }
+}
+
+void pack_group(const std::uint32_t* group, unsigned w, std::uint32_t* words) {
+    std::uint64_t bits = 0;
+    unsigned held = 0;
+    for (std::size_t j = 0; j < kGroup; ++j) {
+        bits |= static_cast<std::uint64_t>(group[j]) << held;
+        held += w;
+        if (held >= 32) {
+            *words++ = static_cast<std::uint32_t>(bits);
+            bits >>= 32;
+            held -= 32;
+        }
+    }
+}
+
+void unpack_group(const std::uint32_t* words, unsigned w, std::uint32_t* group) {
+    const std::uint32_t mask = w == 32 ? ~0u : (1u << w) - 1u;
+    std::uint64_t bits = 0;
+    unsigned held = 0;
+    for (std::size_t j = 0; j < kGroup; ++j) {
+        if (held < w) {
+            bits |= static_cast<std::uint64_t>(*words++) << held;
+            held += 32;
+        }
+        group[j] = static_cast<std::uint32_t>(bits) & mask;
+        bits >>= w;
+        held -= w;
+    }
+}
+
+std::size_t groups_of(std::size_t values, std::size_t components) {
+    return (values / components + kGroup - 1) / kGroup;
+}
+
+// Layout after the header: a width byte per group (plane by plane), then each group's words.
+std::vector<std::byte> pack(std::span<const std::uint32_t> z, std::size_t components,
+                            std::size_t header_bytes) {
+    const std::size_t groups = groups_of(z.size(), components);
+    std::vector<std::uint8_t> widths(groups * components);
+    std::vector<std::uint32_t> words;
+    words.reserve(z.size());
+    std::uint32_t group[kGroup];
+    for (std::size_t k = 0; k < components; ++k) {
+        for (std::size_t g = 0; g < groups; ++g) {
+            gather_group(z, components, k, g, group);
+            const unsigned w = width_of(group);
+            widths[k * groups + g] = static_cast<std::uint8_t>(w);
+            const std::size_t at = words.size();
+            words.resize(at + w);
+            pack_group(group, w, words.data() + at);
+        }
+    }
+    std::vector<std::byte> out(header_bytes + widths.size() + 4 * words.size());
+    std::memcpy(out.data() + header_bytes, widths.data(), widths.size());
+    std::memcpy(out.data() + header_bytes + widths.size(), words.data(), 4 * words.size());
+    return out;
+}
+
+void unpack(std::span<const std::byte> body, std::size_t components, std::span<std::uint32_t> z) {
+    const std::size_t groups = groups_of(z.size(), components);
+    if (body.size() < groups * components) {
+        throw ValueError(fmt::format("a predicted block of {} bytes cannot hold its {} widths",
+                                     body.size(), groups * components));
+    }
+    const auto* widths = reinterpret_cast<const std::uint8_t*>(body.data());
+    std::size_t words = 0;
+    for (std::size_t i = 0; i < groups * components; ++i) {
+        if (widths[i] > 32) {
+            throw ValueError(fmt::format("a predicted block's group {} is {} bits wide", i,
+                                         static_cast<int>(widths[i])));
+        }
+        words += widths[i];
+    }
+    if (body.size() != groups * components + 4 * words) {
+        throw ValueError(fmt::format("a predicted block of {} bytes, its widths say {}",
+                                     body.size(), groups * components + 4 * words));
+    }
+    std::vector<std::uint32_t> packed(words);
+    std::memcpy(packed.data(), body.data() + groups * components, 4 * words);
+    const std::uint32_t* at = packed.data();
+    std::uint32_t group[kGroup];
+    for (std::size_t k = 0; k < components; ++k) {
+        for (std::size_t g = 0; g < groups; ++g) {
+            const unsigned w = widths[k * groups + g];
+            unpack_group(at, w, group);
+            at += w;
+            for (std::size_t j = 0; j < kGroup; ++j) {
+                const std::size_t i = (g * kGroup + j) * components + k;
+                if (i < z.size()) {
+                    z[i] = group[j];
+                }
+            }
+        }
+    }
+}
+
+void put_header(const Prediction& p, std::vector<std::byte>& out) {
+    out[0] = static_cast<std::byte>(p.predictor);
+    out[1] = std::byte{0};
+    std::memcpy(out.data() + 2, &p.velocity_attribute, 2);
+    std::memcpy(out.data() + 4, &p.half_dt, 4);
+}
+
+void check_prediction(const Prediction& p, std::size_t values) {
+    const bool sized = p.previous.size() == values &&
+                       (p.predictor == Predictor::previous ||
+                        (p.velocity_before.size() == values && p.velocity_now.size() == values));
+    if (!sized) {
+        throw ValueError(fmt::format("a prediction for {} values is given {}", values,
+                                     p.previous.size()));
+    }
+}
+
+}  // namespace
+
+void predict(const Prediction& p, std::span<float> out) {
+    check_prediction(p, out.size());
+    if (p.predictor == Predictor::previous) {
+        std::copy(p.previous.begin(), p.previous.end(), out.begin());
+        return;
+    }
+    const float h = p.half_dt;
+    for (std::size_t i = 0; i < out.size(); ++i) {
+        const float sum = p.velocity_before[i] + p.velocity_now[i];
+        const float step = h * sum;
+        out[i] = p.previous[i] + step;
+    }
+}
+
+std::optional<EncodedBlock> encode_predicted(std::span<const float> values, std::size_t components,
+                                             const Prediction& prediction, Codec codec, int level,
+                                             std::size_t keep_percent) {
+    if (components == 0 || values.size() % components != 0) {
+        throw ValueError(fmt::format("{} values are not tuples of {}", values.size(), components));
+    }
+    std::vector<float> guess(values.size());
+    predict(prediction, guess);
+    const auto z = residuals(values, guess);
+    EncodedBlock b;
+    b.codec = codec;
+    if (codec == Codec::predicted_pack) {
+        b.bytes = pack(z, components, kPredictedHeaderSize);
+    } else if (codec == Codec::predicted_zstd) {
+        const auto packed = shuffle_zstd_bytes(std::as_bytes(std::span(z)), 4, level);
+        b.bytes.resize(kPredictedHeaderSize + packed.size());
+        std::memcpy(b.bytes.data() + kPredictedHeaderSize, packed.data(), packed.size());
+    } else {
+        throw ValueError(fmt::format("codec '{}' does not predict", codec_name(codec)));
+    }
+    if (b.bytes.size() * 100 > values.size() * 4 * keep_percent) {
+        return std::nullopt;
+    }
+    put_header(prediction, b.bytes);
+    return b;
+}
+
+PredictedHeader predicted_header(std::span<const std::byte> stored) {
+    if (stored.size() < kPredictedHeaderSize) {
+        throw ValueError(fmt::format("a predicted block of {} bytes has no {}-byte header",
+                                     stored.size(), kPredictedHeaderSize));
+    }
+    const auto predictor = static_cast<std::uint8_t>(stored[0]);
+    if (predictor > 1 || stored[1] != std::byte{0}) {
+        throw ValueError(fmt::format("a predicted block names predictor {}", predictor));
+    }
+    PredictedHeader h;
+    h.predictor = static_cast<Predictor>(predictor);
+    std::memcpy(&h.velocity_attribute, stored.data() + 2, 2);
+    std::memcpy(&h.half_dt, stored.data() + 4, 4);
+    return h;
+}
+
+void decode_predicted(Codec codec, std::span<const std::byte> stored, std::size_t components,
+                      const Prediction& prediction, std::span<float> out) {
+    if (components == 0 || out.size() % components != 0) {
+        throw ValueError(fmt::format("{} values are not tuples of {}", out.size(), components));
+    }
+    const auto header = predicted_header(stored);
+    if (header.predictor != prediction.predictor) {
+        throw ValueError("a predicted block decoded with another predictor than its own");
+    }
+    const auto body = stored.subspan(kPredictedHeaderSize);
+    std::vector<std::uint32_t> z(out.size());
+    if (codec == Codec::predicted_pack) {
+        unpack(body, components, z);
+    } else if (codec == Codec::predicted_zstd) {
+        unshuffle_zstd_bytes(body, std::as_writable_bytes(std::span(z)), 4);
+    } else {
+        throw ValueError(fmt::format("codec '{}' does not predict", codec_name(codec)));
+    }
+    Prediction p = prediction;
+    p.half_dt = header.half_dt;
+    std::vector<float> guess(out.size());
+    predict(p, guess);
+    restore(z, guess, out);
+}
+
+}  // namespace granary::store

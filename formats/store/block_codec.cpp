@@ -155,15 +155,17 @@ std::vector<std::byte> lz4_compress(std::span<const std::byte> in) {
         throw ValueError(fmt::format("a block of {} bytes is too large for LZ4", in.size()));
     }
     const int size = static_cast<int>(in.size());
-    std::vector<std::byte> out(static_cast<std::size_t>(LZ4_compressBound(size)));
+    // Compressed into the thread's scratch, then copied at its size: a zeroed bound-sized
+    // array per block cost more than the compression of incompressible floats.
+    thread_local std::vector<std::byte> bound;
+    bound.resize(std::max(bound.size(), static_cast<std::size_t>(LZ4_compressBound(size))));
     const int n = LZ4_compress_default(reinterpret_cast<const char*>(in.data()),
-                                       reinterpret_cast<char*>(out.data()), size,
-                                       static_cast<int>(out.size()));
+                                       reinterpret_cast<char*>(bound.data()), size,
+                                       static_cast<int>(bound.size()));
     if (n <= 0) {
         throw ValueError(fmt::format("LZ4 could not compress {} bytes", in.size()));
     }
-    out.resize(static_cast<std::size_t>(n));
-    return out;
+    return {bound.begin(), bound.begin() + n};
 }
 
 void lz4_decompress(std::span<const std::byte> in, std::span<std::byte> out) {

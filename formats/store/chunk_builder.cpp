@@ -54,7 +54,7 @@ std::size_t total_components(const ChunkLayout& layout) {
 using BrickValues = std::vector<std::span<const float>>;
 
 // What a brick's present particles span: count, bounds and the range of every attribute
-// component (NaN left out: fmin/fmax keep the other operand).
+// component (NaN left out).
 struct BrickStats {
     std::uint32_t count = 0;
     std::vector<float> lo;
@@ -76,8 +76,9 @@ BrickStats stats_of(const BrickValues& v, const std::uint8_t* presence, std::siz
         for (std::size_t a = 0; a < v.size(); ++a) {
             const std::size_t nc = components_of(layout, a);
             for (std::size_t j = 0; j < nc; ++j, ++k) {
-                st.lo[k] = std::fmin(st.lo[k], v[a][r * nc + j]);
-                st.hi[k] = std::fmax(st.hi[k], v[a][r * nc + j]);
+                const float x = v[a][r * nc + j];
+                st.lo[k] = x < st.lo[k] ? x : st.lo[k];  // a NaN compares false: left out
+                st.hi[k] = x > st.hi[k] ? x : st.hi[k];
             }
         }
     }
@@ -286,7 +287,7 @@ void ChunkBuilder::State::column_jobs(std::uint32_t step, std::size_t b, const B
                    std::as_bytes(values[a]),
                    info.codec};
         j.prediction = prediction(a, values, previous, dt);
-        j.predicted_codec = layout.predicted_codec;
+        j.predicted_codec = layout.predicted_codec;  // also marks a compact store's first step
         jobs.push_back(std::move(j));
     }
 }

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <bit>
 #include <cstring>
+#include <optional>
 
 #include "core/error.h"
 
@@ -34,14 +35,24 @@ std::uint32_t unzigzag(std::uint32_t z) {
     return (z >> 1) ^ (0u - (z & 1u));
 }
 
-std::vector<std::uint32_t> residuals(std::span<const float> values, std::span<const float> guess) {
-    std::vector<std::uint32_t> z(values.size());
+// Scratch arrays of the calling thread, reused: encoding and decoding run per block, millions
+// of times, and value-initialising fresh arrays each time showed up as a tenth of a conversion.
+template <typename T>
+std::span<T> scratch(std::size_t n) {
+    thread_local std::vector<T> buffer;
+    if (buffer.size() < n) {
+        buffer.resize(n);
+    }
+    return std::span<T>(buffer.data(), n);
+}
+
+void residuals(std::span<const float> values, std::span<const float> guess,
+               std::span<std::uint32_t> z) {
     for (std::size_t i = 0; i < values.size(); ++i) {
         const auto x = std::bit_cast<std::uint32_t>(values[i]);
         const auto p = std::bit_cast<std::uint32_t>(guess[i]);
         z[i] = zigzag(order_key(x) - order_key(p));
     }
-    return z;
 }
 
 void restore(std::span<const std::uint32_t> z, std::span<const float> guess, std::span<float> out) {
@@ -102,26 +113,41 @@ std::size_t groups_of(std::size_t values, std::size_t components) {
 }
 
 // Layout after the header: a width byte per group (plane by plane), then each group's words.
-std::vector<std::byte> pack(std::span<const std::uint32_t> z, std::size_t components,
-                            std::size_t header_bytes) {
+// The widths come first and give the size, so a block that would not be worth it (velocities
+// that change as much as they are large) is not packed at all.
+std::optional<std::vector<std::byte>> pack(std::span<const std::uint32_t> z,
+                                           std::size_t components, std::size_t header_bytes,
+                                           std::size_t limit) {
     const std::size_t groups = groups_of(z.size(), components);
     std::vector<std::uint8_t> widths(groups * components);
-    std::vector<std::uint32_t> words;
-    words.reserve(z.size());
+    std::size_t words = 0;
     std::uint32_t group[kGroup];
     for (std::size_t k = 0; k < components; ++k) {
         for (std::size_t g = 0; g < groups; ++g) {
             gather_group(z, components, k, g, group);
-            const unsigned w = width_of(group);
-            widths[k * groups + g] = static_cast<std::uint8_t>(w);
-            const std::size_t at = words.size();
-            words.resize(at + w);
-            pack_group(group, w, words.data() + at);
+            widths[k * groups + g] = static_cast<std::uint8_t>(width_of(group));
+            words += widths[k * groups + g];
         }
     }
-    std::vector<std::byte> out(header_bytes + widths.size() + 4 * words.size());
-    std::memcpy(out.data() + header_bytes, widths.data(), widths.size());
-    std::memcpy(out.data() + header_bytes + widths.size(), words.data(), 4 * words.size());
+    const std::size_t size = header_bytes + widths.size() + 4 * words;
+    if (size > limit) {
+        return std::nullopt;
+    }
+    std::vector<std::byte> out;
+    out.reserve(size);
+    out.resize(header_bytes);
+    const auto* w = reinterpret_cast<const std::byte*>(widths.data());
+    out.insert(out.end(), w, w + widths.size());
+    std::uint32_t packed[kGroup];
+    for (std::size_t k = 0; k < components; ++k) {
+        for (std::size_t g = 0; g < groups; ++g) {
+            const unsigned width = widths[k * groups + g];
+            gather_group(z, components, k, g, group);
+            pack_group(group, width, packed);
+            const auto* bytes = reinterpret_cast<const std::byte*>(packed);
+            out.insert(out.end(), bytes, bytes + 4 * width);
+        }
+    }
     return out;
 }
 
@@ -144,7 +170,7 @@ void unpack(std::span<const std::byte> body, std::size_t components, std::span<s
         throw ValueError(fmt::format("a predicted block of {} bytes, its widths say {}",
                                      body.size(), groups * components + 4 * words));
     }
-    std::vector<std::uint32_t> packed(words);
+    const auto packed = scratch<std::uint32_t>(words + 1);  // the stored words are unaligned
     std::memcpy(packed.data(), body.data() + groups * components, 4 * words);
     const std::uint32_t* at = packed.data();
     std::uint32_t group[kGroup];
@@ -202,21 +228,27 @@ std::optional<EncodedBlock> encode_predicted(std::span<const float> values, std:
     if (components == 0 || values.size() % components != 0) {
         throw ValueError(fmt::format("{} values are not tuples of {}", values.size(), components));
     }
-    std::vector<float> guess(values.size());
+    const auto guess = scratch<float>(values.size());
     predict(prediction, guess);
-    const auto z = residuals(values, guess);
+    const auto z = scratch<std::uint32_t>(values.size());
+    residuals(values, guess, z);
     EncodedBlock b;
     b.codec = codec;
+    const std::size_t limit = values.size() * 4 * keep_percent / 100;
     if (codec == Codec::predicted_pack) {
-        b.bytes = pack(z, components, kPredictedHeaderSize);
+        auto packed = pack(z, components, kPredictedHeaderSize, limit);
+        if (!packed) {
+            return std::nullopt;
+        }
+        b.bytes = std::move(*packed);
     } else if (codec == Codec::predicted_zstd) {
-        const auto packed = shuffle_zstd_bytes(std::as_bytes(std::span(z)), 4, level);
+        const auto packed = shuffle_zstd_bytes(std::as_bytes(z), 4, level);
         b.bytes.resize(kPredictedHeaderSize + packed.size());
         std::memcpy(b.bytes.data() + kPredictedHeaderSize, packed.data(), packed.size());
     } else {
         throw ValueError(fmt::format("codec '{}' does not predict", codec_name(codec)));
     }
-    if (b.bytes.size() * 100 > values.size() * 4 * keep_percent) {
+    if (b.bytes.size() > limit) {
         return std::nullopt;
     }
     put_header(prediction, b.bytes);
@@ -249,17 +281,17 @@ void decode_predicted(Codec codec, std::span<const std::byte> stored, std::size_
         throw ValueError("a predicted block decoded with another predictor than its own");
     }
     const auto body = stored.subspan(kPredictedHeaderSize);
-    std::vector<std::uint32_t> z(out.size());
+    const auto z = scratch<std::uint32_t>(out.size());
     if (codec == Codec::predicted_pack) {
         unpack(body, components, z);
     } else if (codec == Codec::predicted_zstd) {
-        unshuffle_zstd_bytes(body, std::as_writable_bytes(std::span(z)), 4);
+        unshuffle_zstd_bytes(body, std::as_writable_bytes(z), 4);
     } else {
         throw ValueError(fmt::format("codec '{}' does not predict", codec_name(codec)));
     }
     Prediction p = prediction;
     p.half_dt = header.half_dt;
-    std::vector<float> guess(out.size());
+    const auto guess = scratch<float>(out.size());
     predict(p, guess);
     restore(z, guess, out);
 }

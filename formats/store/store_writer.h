@@ -19,7 +19,7 @@ namespace granary::store {
 
 struct StoreOptions {
     std::uint32_t brick_rows = 4096;
-    std::uint32_t steps_per_chunk = 8;
+    std::uint32_t steps_per_chunk = 16;
     int zstd_level = 1;
     /// Codec of the particle columns other than position: lz4 loads fast (runs where values
     /// repeat), shuffle_zstd is smaller, raw fastest.

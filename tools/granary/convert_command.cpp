@@ -25,6 +25,8 @@ struct ConvertRequest {
     std::string ids;  // empty: automatic
     std::string codec = "lz4";
     std::string position_codec = "raw";
+    bool compact = false;
+    bool no_predict = false;
     convert::ConvertOptions options;
     bool json = false;
     bool quiet = false;
@@ -98,8 +100,19 @@ int run_convert(ConvertRequest& r) {
                : name == "raw" ? store::Codec::raw
                                : store::Codec::lz4;
     };
+    if (r.compact) {
+        r.codec = "zstd";
+        r.position_codec = "zstd";
+    }
     r.options.store.column_codec = codec(r.codec);
     r.options.store.position_codec = codec(r.position_codec);
+    // zstd columns ask for a small store: the ID index is compressed too, and the steps after a
+    // chunk's first are predicted with zstd behind them.
+    const bool zstd_columns = r.options.store.column_codec == store::Codec::shuffle_zstd;
+    r.options.store.compact_index = zstd_columns;
+    r.options.store.predicted_codec = r.no_predict   ? store::Codec::raw
+                                      : zstd_columns ? store::Codec::predicted_zstd
+                                                     : store::Codec::predicted_pack;
     r.options.progress = !r.quiet && !r.json;
     r.options.when_locked = r.wait ? store::WhenLocked::wait : store::WhenLocked::fail;
     const auto s = convert::convert_ensight(r.case_file, r.store, r.options);
@@ -169,6 +182,13 @@ Action setup_convert(CLI::App& app) {
                    "(with --codec zstd: the smallest store)")
         ->check(CLI::IsMember({"lz4", "zstd", "raw"}))
         ->capture_default_str();
+    app.add_flag("--compact", r->compact,
+                 "The smallest lossless store: every column and the ID index zstd-compressed, "
+                 "the steps after a chunk's first coded from the step before with zstd (same as "
+                 "--codec zstd --position-codec zstd); slower to convert and to load");
+    app.add_flag("--no-predict", r->no_predict,
+                 "Store every step on its own instead of as its difference from the step before "
+                 "(larger; a step read alone then decodes nothing before it)");
     app.add_flag("--tracks", r->options.store.tracks,
                  "Also store tracks, a particle-major copy of the particle columns: trajectories "
                  "of scattered particles (pathlines --ids, a random sample) then read a few kB a "

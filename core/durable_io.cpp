@@ -84,6 +84,14 @@ void sync_file(int fd, const fs::path& path) {
     }
 }
 
+void start_writeback(int fd, const fs::path& path) {
+    // Offset 0 and length 0: the whole file. Without a WAIT flag it only queues the writes.
+    if (::sync_file_range(fd, 0, 0, SYNC_FILE_RANGE_WRITE) != 0) {
+        throw IoError(
+            fmt::format("cannot start writing '{}' to disk: {}", path.string(), os_error()));
+    }
+}
+
 void sync_folder(const fs::path& folder) {
     const SyncHandle dir(folder, O_RDONLY | O_DIRECTORY);
     if (::fsync(dir.fd()) != 0) {

@@ -17,6 +17,9 @@ void write_all_at(int fd, const void* data, std::size_t bytes, std::uint64_t off
                   const std::filesystem::path& path);
 /// fsync of an open file: its data and size are on disk when this returns.
 void sync_file(int fd, const std::filesystem::path& path);
+/// Starts writing the file's dirty pages to disk without waiting for them (sync_file_range),
+/// so that a later sync_file() finds less left to do while the caller keeps working.
+void start_writeback(int fd, const std::filesystem::path& path);
 /// fsync of a folder, so that the names created, renamed or removed in it are on disk.
 void sync_folder(const std::filesystem::path& folder);
 /// syncfs of the filesystem holding `root`: every file and folder under `root` is on disk when

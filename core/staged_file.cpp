@@ -27,16 +27,6 @@ fs::path temporary_beside(const fs::path& target, std::string_view tag) {
                                               ::getpid(), serial.fetch_add(1));
 }
 
-// A descriptor for reading a file back, closed whatever happens.
-struct ReadHandle {
-    int fd;
-    ~ReadHandle() {
-        if (fd >= 0) {
-            ::close(fd);
-        }
-    }
-};
-
 }  // namespace
 
 StagedFile::StagedFile(fs::path target, std::string_view tag, std::size_t buffer_bytes)
@@ -117,6 +107,12 @@ void StagedFile::write_at(std::uint64_t offset, const void* data, std::size_t by
     durable::write_all_at(fd_, data, bytes, offset, path_);
 }
 
+void StagedFile::start_writeback() {
+    require_open();
+    flush_buffer();
+    durable::start_writeback(fd_, path_);
+}
+
 void StagedFile::close() {
     if (fd_ < 0) {
         return;
@@ -150,35 +146,6 @@ void StagedFile::commit() {
         durable::rename_durably(path_, target_);
     }
     owns_path_ = false;
-}
-
-void StagedFile::copy_to(StagedFile& out) const {
-    const ReadHandle in{::open(path_.c_str(), O_RDONLY | O_CLOEXEC)};
-    if (in.fd < 0) {
-        throw IoError(fmt::format("cannot reopen '{}': {}", path_.string(), std::strerror(errno)));
-    }
-    // A fixed buffer: copying costs the same memory however large the array is.
-    std::vector<char> buffer(std::size_t{1} << 20);
-    std::uint64_t copied = 0;
-    while (true) {
-        const auto got = ::read(in.fd, buffer.data(), buffer.size());
-        if (got < 0 && errno == EINTR) {
-            continue;
-        }
-        if (got < 0) {
-            throw IoError(
-                fmt::format("cannot read back '{}': {}", path_.string(), std::strerror(errno)));
-        }
-        if (got == 0) {
-            break;
-        }
-        out.write(buffer.data(), static_cast<std::size_t>(got));
-        copied += static_cast<std::uint64_t>(got);
-    }
-    if (copied != bytes_) {
-        throw IoError(
-            fmt::format("read back {} of {} bytes from '{}'", copied, bytes_, path_.string()));
-    }
 }
 
 }  // namespace granary

@@ -2,8 +2,7 @@
 // A binary output file under a hidden temporary name beside its final name. Writers stream into
 // it (buffered, or at chosen offsets) and commit it only when complete: flush, fsync, rename,
 // fsync of the folder, so a crash or error never leaves a partial file under the final name and
-// a committed file survives a power cut. Array spools use the same class and are simply never
-// committed.
+// a committed file survives a power cut.
 
 #include <cstdint>
 #include <filesystem>
@@ -31,7 +30,11 @@ class StagedFile {
     /// Writes `bytes` at `offset` (pwrite), e.g. a header filled in last; the end of the
     /// sequential writes does not move. Bytes never written read as zeros.
     void write_at(std::uint64_t offset, const void* data, std::size_t bytes);
-    /// Flushes and closes, without fsync (a spool that is read back, never committed); throws
+    /// Flushes the buffer and starts writing what the file holds to disk without waiting, so
+    /// that commit() waits less: a writer of a large file calls it every few MB, and the disk
+    /// works while it goes on.
+    void start_writeback();
+    /// Flushes and closes, without fsync (a file that is read back, never committed); throws
     /// IoError if the data did not reach the file.
     void close();
     /// Flushes, fsyncs, closes, renames the file to the target name (replacing what is there)
@@ -40,8 +43,6 @@ class StagedFile {
     void commit();
     /// Closes and removes the file now, ignoring errors (its data is no longer wanted).
     void discard();
-    /// Appends this file's bytes (after close()) to `out`; throws IoError if fewer come back.
-    void copy_to(StagedFile& out) const;
 
     [[nodiscard]] const std::filesystem::path& path() const { return path_; }
     [[nodiscard]] const std::filesystem::path& target() const { return target_; }

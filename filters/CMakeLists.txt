@@ -1,7 +1,10 @@
 # Filters over a store: pathlines (more with later issues).
-add_library(granary_pathlines pathlines/pathlines.cpp pathlines/csv_sink.cpp pathlines/vtp_sink.cpp)
+find_package(TBB 2021 CONFIG REQUIRED COMPONENTS tbb)
+add_library(granary_pathlines pathlines/pathlines.cpp pathlines/csv_rows.cpp pathlines/csv_sink.cpp
+    pathlines/vtp_sink.cpp)
 target_include_directories(granary_pathlines PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(granary_pathlines PUBLIC granary_store granary_vtk_xml PRIVATE fmt::fmt)
+target_link_libraries(granary_pathlines PUBLIC granary_store granary_vtk_xml PRIVATE fmt::fmt
+    TBB::tbb)
 granary_target_warnings(granary_pathlines)
 
 add_library(granary_surfaces surfaces/triangulate.cpp)

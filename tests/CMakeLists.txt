@@ -100,6 +100,7 @@ include(converters/particle_part_tests.cmake)
 include(formats/vtk_xml_tests.cmake OPTIONAL)
 include(store/store_tests.cmake)
 include(store/crash_tests.cmake OPTIONAL)
+include(filters/pathline_tests.cmake)
 include(tools/cli_tests.cmake)
 
 # Issue 5: images, colour maps, comparison (tests/image) and the backends (tests/backends).

@@ -1,18 +1,23 @@
 #include "filters/pathlines/csv_sink.h"
 
-#include <fmt/compile.h>
 #include <fmt/format.h>
 
-#include <iterator>
-
 namespace granary::filters {
+namespace {
+
+// Rows formatted per batch and per task: a batch of 64 Ki rows holds a few MB of samples and of
+// text, and its 32 pieces keep every core busy.
+constexpr std::size_t kBatchRows = std::size_t{1} << 16;
+constexpr std::size_t kRowsPerPiece = 2048;
+
+}  // namespace
 
 CsvPathlineSink::CsvPathlineSink(const std::filesystem::path& path)
     : file_(path, "partial", std::size_t{1} << 20) {}
 
 void CsvPathlineSink::begin(const std::vector<std::string>& attributes,
                             const std::vector<int>& components) {
-    components_ = components;
+    batch_.emplace(components, kRowsPerPiece);
     std::string header = "id,step,time,x,y,z";
     for (std::size_t a = 0; a < attributes.size(); ++a) {
         if (components[a] == 1) {
@@ -28,25 +33,23 @@ void CsvPathlineSink::begin(const std::vector<std::string>& attributes,
 }
 
 void CsvPathlineSink::line(const Pathline& line) {
-    for (std::size_t k = 0; k < line.steps.size(); ++k) {
-        row_.clear();
-        // Shortest round-trip formatting: the values read back exactly.
-        fmt::format_to(std::back_inserter(row_), FMT_COMPILE("{},{},{},{},{},{}"), line.id,
-                       line.steps[k], line.times[k], line.xyz[3 * k], line.xyz[3 * k + 1],
-                       line.xyz[3 * k + 2]);
-        for (std::size_t a = 0; a < line.values.size(); ++a) {
-            const auto nc = static_cast<std::size_t>(components_[a]);
-            for (std::size_t c = 0; c < nc; ++c) {
-                fmt::format_to(std::back_inserter(row_), FMT_COMPILE(",{}"),
-                               line.values[a][nc * k + c]);
-            }
-        }
-        row_ += '\n';
-        file_.write(row_);
+    batch_->add(line);
+    if (batch_->rows() >= kBatchRows) {
+        write_batch();
     }
 }
 
+void CsvPathlineSink::write_batch() {
+    batch_->format(pieces_);
+    for (const auto& piece : pieces_) {
+        file_.write(piece);
+    }
+    // The disk starts on each batch while the next is formatted, so commit() waits less.
+    file_.start_writeback();
+}
+
 void CsvPathlineSink::finish() {
+    write_batch();
     file_.commit();
 }
 

@@ -15,6 +15,9 @@ namespace {
 // Per array; a file with a dozen arrays holds a few MiB of buffers whatever its size, and
 // pieces this large keep the number of writes small.
 constexpr std::size_t kStreamBuffer = std::size_t{256} << 10;
+// Every this many bytes appended, the disk is asked to start on what is written: finish()'s
+// fsync then waits only for the last few MB instead of the whole file.
+constexpr std::uint64_t kWritebackBytes = std::uint64_t{8} << 20;
 
 std::vector<ArraySpec> checked_specs(std::vector<ArraySpec> specs, const fs::path& path) {
     std::set<std::string> names;
@@ -49,6 +52,7 @@ ValueType checked_point_type(ValueType type, const fs::path& path) {
 std::vector<ArrayEntry> file_entries(const std::vector<ArraySpec>& specs, Cells cells,
                                      ValueType point_type, std::uint64_t points) {
     std::vector<ArrayEntry> entries;
+    entries.reserve(specs.size() + 3);
     for (const auto& spec : specs) {
         entries.push_back(
             {Section::point_data, spec, points * static_cast<std::uint64_t>(spec.components)});
@@ -110,6 +114,11 @@ void PolyDataStreamWriter::append_bytes(std::size_t entry, const void* data, std
     place();
     try {
         streams_[entry].write(file_, data, bytes);
+        unsynced_bytes_ += bytes;
+        if (unsynced_bytes_ >= kWritebackBytes) {
+            file_.start_writeback();
+            unsynced_bytes_ = 0;
+        }
     } catch (const Error&) {
         state_ = State::failed;
         throw;

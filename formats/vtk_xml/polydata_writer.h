@@ -106,6 +106,7 @@ class PolyDataStreamWriter {
     std::vector<ArrayEntry> entries_;
     AppendedLayout layout_;
     std::size_t header_bytes_ = 0;
+    std::uint64_t unsynced_bytes_ = 0;  // appended since the disk was last asked to write
     // One per entry once placed (the first append, or finish()).
     std::vector<PlacedStream> streams_;
     enum class State { open, finished, failed } state_ = State::open;

@@ -342,5 +342,44 @@ TEST(PathlinesCli, ChosenParticlesThatStayAreBornOrLeaveFollowTheirTruth) {
     expect_both_outputs_true({.first = 1, .last = 9, .every = 4, .ids = ids}, "ids");
 }
 
+// A box that holds no particle: both files are still written, and valid.
+TEST(PathlinesCli, ABoxWithNoParticlesGivesValidEmptyFiles) {
+    for (const char* extension : {".csv", ".vtp"}) {
+        const auto out = testing::scratch_path(std::string("nothing") + extension);
+        const std::string args =
+            "pathlines " + store().string() +
+            " --select box:10,10,10,11,11,11@3 --attributes radius,velocity -o " + out.string();
+        const auto r = granary(args);
+        ASSERT_EQ(r.rc, 0) << args << "\n" << r.output;
+        EXPECT_NE(r.output.find("0 lines of 0 particles, 0 points"), std::string::npos) << r.output;
+        if (std::string(extension) == ".csv") {
+            EXPECT_TRUE(read_csv(out).empty());
+            continue;
+        }
+        const auto data = testing::read_vtp_with_vtk(out);
+        EXPECT_EQ(data->GetNumberOfPoints(), 0);
+        EXPECT_EQ(data->GetNumberOfLines(), 0);
+        EXPECT_TRUE(read_vtp(out).empty());
+    }
+}
+
+// The disk fills up half-way through: the shell lets the command write at most 64 KiB to a file
+// (SIGXFSZ ignored, so the write fails instead of killing it). The command fails naming the file
+// and the reason, and leaves neither the file nor its temporary.
+TEST(PathlinesCli, AWriteThatFailsHalfWayLeavesNothing) {
+    const auto dir = testing::scratch_path("full-disk");
+    fs::create_directories(dir);
+    for (const char* extension : {".csv", ".vtp"}) {
+        const auto out = dir / (std::string("all") + extension);
+        const auto r = testing::run_command(
+            "trap '' XFSZ; ulimit -f 64; " + std::string(GRANARY_CLI) + " pathlines " +
+            store().string() + " --all --quiet -o " + out.string() + " 2>&1");
+        EXPECT_EQ(r.rc, 1) << r.output;
+        EXPECT_NE(r.output.find("File too large"), std::string::npos) << r.output;
+        EXPECT_NE(r.output.find(dir.string()), std::string::npos) << r.output;
+    }
+    EXPECT_TRUE(fs::is_empty(dir)) << "a file or temporary was left behind";
+}
+
 }  // namespace
 }  // namespace granary

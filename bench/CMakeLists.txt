@@ -66,3 +66,15 @@ endif()
 add_executable(tracking_recovery_bench tracking_recovery_bench.cpp)
 target_link_libraries(tracking_recovery_bench PRIVATE granary_converters)
 granary_target_warnings(tracking_recovery_bench)
+
+# granary convert (a fresh process) against VTK's reader and our own reading the same files, and
+# the store's size against them (default, --compact, --no-predict), lossless.
+find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOEnSight)
+add_executable(convert_bench convert_bench.cpp)
+target_include_directories(convert_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(convert_bench PRIVATE GRANARY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(convert_bench PRIVATE granary_store granary_formats
+    VTK::CommonCore VTK::CommonDataModel VTK::IOEnSight)
+vtk_module_autoinit(TARGETS convert_bench MODULES ${VTK_LIBRARIES})
+add_dependencies(convert_bench granary)
+granary_target_warnings(convert_bench)

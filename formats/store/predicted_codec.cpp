@@ -37,7 +37,8 @@ std::uint32_t unzigzag(std::uint32_t z) {
 
 // Scratch arrays of the calling thread, reused: encoding and decoding run per block, millions
 // of times, and value-initialising fresh arrays each time showed up as a tenth of a conversion.
-template <typename T>
+// `Slot` tells apart the arrays one call needs at once.
+template <typename T, int Slot>
 std::span<T> scratch(std::size_t n) {
     thread_local std::vector<T> buffer;
     if (buffer.size() < n) {
@@ -170,7 +171,7 @@ void unpack(std::span<const std::byte> body, std::size_t components, std::span<s
         throw ValueError(fmt::format("a predicted block of {} bytes, its widths say {}",
                                      body.size(), groups * components + 4 * words));
     }
-    const auto packed = scratch<std::uint32_t>(words + 1);  // the stored words are unaligned
+    const auto packed = scratch<std::uint32_t, 2>(words + 1);  // the stored words are unaligned
     std::memcpy(packed.data(), body.data() + groups * components, 4 * words);
     const std::uint32_t* at = packed.data();
     std::uint32_t group[kGroup];
@@ -190,10 +191,13 @@ void unpack(std::span<const std::byte> body, std::size_t components, std::span<s
 }
 
 void put_header(const Prediction& p, std::vector<std::byte>& out) {
+    const bool trapezoid = p.predictor == Predictor::trapezoid;
+    const std::uint16_t velocity = trapezoid ? p.velocity_attribute : 0;
+    const float half_dt = trapezoid ? p.half_dt : 0.0f;
     out[0] = static_cast<std::byte>(p.predictor);
     out[1] = std::byte{0};
-    std::memcpy(out.data() + 2, &p.velocity_attribute, 2);
-    std::memcpy(out.data() + 4, &p.half_dt, 4);
+    std::memcpy(out.data() + 2, &velocity, 2);
+    std::memcpy(out.data() + 4, &half_dt, 4);
 }
 
 void check_prediction(const Prediction& p, std::size_t values) {
@@ -228,9 +232,9 @@ std::optional<EncodedBlock> encode_predicted(std::span<const float> values, std:
     if (components == 0 || values.size() % components != 0) {
         throw ValueError(fmt::format("{} values are not tuples of {}", values.size(), components));
     }
-    const auto guess = scratch<float>(values.size());
+    const auto guess = scratch<float, 0>(values.size());
     predict(prediction, guess);
-    const auto z = scratch<std::uint32_t>(values.size());
+    const auto z = scratch<std::uint32_t, 1>(values.size());
     residuals(values, guess, z);
     EncodedBlock b;
     b.codec = codec;
@@ -281,7 +285,7 @@ void decode_predicted(Codec codec, std::span<const std::byte> stored, std::size_
         throw ValueError("a predicted block decoded with another predictor than its own");
     }
     const auto body = stored.subspan(kPredictedHeaderSize);
-    const auto z = scratch<std::uint32_t>(out.size());
+    const auto z = scratch<std::uint32_t, 1>(out.size());
     if (codec == Codec::predicted_pack) {
         unpack(body, components, z);
     } else if (codec == Codec::predicted_zstd) {
@@ -291,7 +295,7 @@ void decode_predicted(Codec codec, std::span<const std::byte> stored, std::size_
     }
     Prediction p = prediction;
     p.half_dt = header.half_dt;
-    const auto guess = scratch<float>(out.size());
+    const auto guess = scratch<float, 0>(out.size());
     predict(p, guess);
     restore(z, guess, out);
 }

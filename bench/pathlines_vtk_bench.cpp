@@ -1,11 +1,16 @@
 // Pathlines of every particle of a ribbon-blender run (20,000 particles × 61 steps, C binary):
-// from the Granary store (extract_pathlines into a CSV file, into a sink that only counts, and
-// read_trajectories alone) against VTK 9.1's vtkTemporalPathLineFilter over the same EnSight
-// files read by vtkGenericEnSightReader, driven through all time steps as ParaView's "Temporal
-// Particles To Pathlines" is, all in the same run. Both outputs are counted and compared point by
-// point. Markdown table on stdout (docs/performance.md). Not run by CI.
+// from the Granary store (the `granary pathlines --all` command as a fresh process writing .vtp
+// and .csv; in process, extract_pathlines into the CSV and VTP sinks, into a sink that only
+// counts, and read_trajectories alone) against VTK 9.1's vtkTemporalPathLineFilter over the same
+// EnSight files read by vtkGenericEnSightReader, driven through all time steps as ParaView's
+// "Temporal Particles To Pathlines" is, all in the same run. Both outputs are counted and
+// compared point by point. Markdown table on stdout (docs/performance.md). Not run by CI.
 //
-//   pathlines_vtk_bench [--dir D] [--particles N] [--steps S] [--reps R] [--vtk-reps R] [--keep]
+//   pathlines_vtk_bench [--dir D] [--particles N] [--steps S] [--reps R] [--vtk-reps R]
+//                       [--granary PATH] [--keep]
+//
+// The command is build/release/tools/granary/granary, found from this program's own place in
+// the build folder unless --granary names it.
 #include <vtkCellArray.h>
 #include <vtkDataArray.h>
 #include <vtkGenericEnSightReader.h>
@@ -33,6 +38,7 @@
 #include <vector>
 
 #include "bench/bench_main.h"
+#include "bench/bench_process.h"
 #include "bench/bench_report.h"
 #include "bench/bench_timing.h"
 #include "converters/ensight_to_store.h"
@@ -81,7 +87,7 @@ vtkStandardNewMacro(ParticlesBlock);
 
 namespace {
 
-using namespace granary::bench;  // Clock, Times, Stopwatch, median, cpu_seconds
+using namespace granary::bench;  // Clock, Times, Stopwatch, median, cpu_seconds, run_process
 
 struct Samples {
     std::vector<double> wall;
@@ -197,6 +203,28 @@ std::size_t compare(vtkPolyData* lines, const store::Trajectories& t) {
     return mismatches;
 }
 
+// The granary command beside this benchmark in the build folder (bench/ and tools/granary/).
+fs::path granary_beside_bench() {
+    return fs::read_symlink("/proc/self/exe").parent_path().parent_path() / "tools" / "granary" /
+           "granary";
+}
+
+// `granary pathlines STORE --all -o OUT` as a user runs it, `reps` times after one to warm the
+// page cache. The previous output is removed before each run (untimed), so every run writes a
+// new file rather than also freeing the old one's pages.
+Samples time_cli(const fs::path& granary, const fs::path& store, const fs::path& out, int reps) {
+    Samples samples;
+    for (int r = 0; r < reps + 1; ++r) {
+        fs::remove(out);
+        const Times t = run_process(
+            granary, {"pathlines", store.string(), "--all", "-o", out.string(), "--quiet"});
+        if (r > 0) {
+            samples.add(t);
+        }
+    }
+    return samples;
+}
+
 std::string fmt_seconds(double s) {
     char b[32];
     std::snprintf(b, sizeof b, s < 1.0 ? "%.1f ms" : "%.2f s", s < 1.0 ? s * 1e3 : s);
@@ -209,6 +237,7 @@ int run_benchmark(int argc, char** argv) {
     int steps = 61;
     int reps = 5;
     int vtk_reps = 1;
+    fs::path granary = granary_beside_bench();
     bool keep = false;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
@@ -219,7 +248,7 @@ int run_benchmark(int argc, char** argv) {
         if (i + 1 >= argc) {
             std::fprintf(stderr,
                          "usage: pathlines_vtk_bench [--dir D] [--particles N] [--steps S] "
-                         "[--reps R] [--vtk-reps R] [--keep]\n");
+                         "[--reps R] [--vtk-reps R] [--granary PATH] [--keep]\n");
             return 2;
         }
         const std::string v = argv[++i];
@@ -233,6 +262,8 @@ int run_benchmark(int argc, char** argv) {
             reps = std::stoi(v);
         } else if (a == "--vtk-reps") {
             vtk_reps = std::stoi(v);
+        } else if (a == "--granary") {
+            granary = v;
         } else {
             std::fprintf(stderr, "unknown option %s\n", a.c_str());
             return 2;
@@ -304,6 +335,14 @@ int run_benchmark(int argc, char** argv) {
         }
     }
     const auto csv_bytes = fs::file_size(csv);
+    const auto vtp_bytes = fs::file_size(vtp);
+    const fs::path cli_vtp = dir / "all.vtp";
+    const fs::path cli_csv = dir / "all.csv";
+    const Samples t_cli_vtp = time_cli(granary, store_path, cli_vtp, reps);
+    const Samples t_cli_csv = time_cli(granary, store_path, cli_csv, reps);
+    if (fs::file_size(cli_vtp) != vtp_bytes || fs::file_size(cli_csv) != csv_bytes) {
+        throw std::runtime_error("the command's files differ in size from the sinks' in process");
+    }
 
     // VTK's side.
     Samples t_vtk;
@@ -355,6 +394,10 @@ int run_benchmark(int argc, char** argv) {
                     fmt_seconds(t.wall).c_str(), fmt_seconds(t.cpu).c_str(), lines, points,
                     vtk_t.wall / t.wall);
     };
+    row("`granary pathlines --all -o all.vtp`: fresh process, file committed",
+        t_cli_vtp.median_times(), csv_summary.lines, csv_summary.samples);
+    row("`granary pathlines --all -o all.csv`: fresh process, file committed",
+        t_cli_csv.median_times(), csv_summary.lines, csv_summary.samples);
     row("store: extract_pathlines(all) into CsvPathlineSink", t_csv.median_times(),
         csv_summary.lines, csv_summary.samples);
     row("store: extract_pathlines(all) into VtpPathlineSink (ParaView's file, flushed)",
@@ -372,9 +415,15 @@ int run_benchmark(int argc, char** argv) {
     std::printf("| VTK 9.1: the reader alone over the %d time steps | %s | %s | | | |\n", steps,
                 fmt_seconds(read_t.wall).c_str(), fmt_seconds(read_t.cpu).c_str());
     std::printf(
-        "\nCSV: %.1f MB. VTK trails that differ from the store's trajectory of the same "
-        "particle: %zu points/lines. Medians of %d (store) and %d (VTK) runs.\n",
-        static_cast<double>(csv_bytes) / 1e6, mismatches, reps, vtk_reps);
+        "\nThe command: %.0fx faster than VTK into .vtp, %.0fx into .csv; CSV takes %.2fx the "
+        "time of VTP.\n",
+        vtk_t.wall / t_cli_vtp.median_times().wall, vtk_t.wall / t_cli_csv.median_times().wall,
+        t_cli_csv.median_times().wall / t_cli_vtp.median_times().wall);
+    std::printf(
+        "\nVTP: %.1f MB, CSV: %.1f MB. VTK trails that differ from the store's trajectory of the "
+        "same particle: %zu points/lines. Medians of %d (store, command) and %d (VTK) runs.\n",
+        static_cast<double>(vtp_bytes) / 1e6, static_cast<double>(csv_bytes) / 1e6, mismatches,
+        reps, vtk_reps);
     if (!keep) {
         fs::remove_all(dir);
     }

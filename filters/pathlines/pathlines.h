@@ -28,10 +28,8 @@ struct PathlineRequest {
     std::size_t every = 1;
     /// Attributes carried along the lines (names; all of them when empty).
     std::vector<std::string> attributes;
-    /// Memory for one batch of trajectories. Small batches reuse the same memory, where one
-    /// large batch touches fresh pages (a page fault for every 4 KiB): for 20,000 particles x
-    /// 61 steps the whole run took 270 ms at 256 MB and 180 ms at 8 MB, as a fresh process.
-    std::size_t batch_bytes = std::size_t{8} << 20;
+    /// Memory for one batch of trajectories.
+    std::size_t batch_bytes = std::size_t{256} << 20;
 };
 
 /// One polyline: a particle's consecutive samples.

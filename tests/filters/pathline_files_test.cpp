@@ -126,7 +126,9 @@ const fs::path& store_path() {
     static const fs::path path = [] {
         fs::path p = testing::scratch_path("known.granary");
         fs::remove_all(p);
-        store::StoreWriter writer(p, header(), store::StoreOptions{}, false);
+        store::StoreOptions options;
+        options.steps_per_chunk = 8;
+        store::StoreWriter writer(p, header(), options, false);
         for (std::size_t chunk = 0; chunk * 8 < kSteps; ++chunk) {
             std::vector<store::StepContent> steps;
             for (std::size_t s = chunk * 8; s < std::min(kSteps, chunk * 8 + 8); ++s) {
@@ -179,7 +181,12 @@ std::vector<Line> expected_lines(const filters::PathlineRequest& q) {
 }
 
 std::string describe(const Point& p) {
-    return "particle " + std::to_string(p.id) + " at step " + std::to_string(p.step);
+    std::string text = "particle " + std::to_string(p.id) + " at step " + std::to_string(p.step) +
+                       " (time " + std::to_string(p.time) + ", values";
+    for (const float v : p.values) {
+        text += " " + std::to_string(std::bit_cast<std::uint32_t>(v)) + "/" + std::to_string(v);
+    }
+    return text + ")";
 }
 
 // Bit for bit: -0 against 0 and the last ulp count.
@@ -200,8 +207,7 @@ void expect_same_lines(const std::vector<Line>& got, const std::vector<Line>& wa
                                    std::bit_cast<std::uint32_t>(w.values[c]);
             }
             if (!same && wrong++ < 5) {
-                ADD_FAILURE() << what << ": " << describe(g) << " where " << describe(w)
-                              << " was written, or its values differ";
+                ADD_FAILURE() << what << ": read " << describe(g) << ", wrote " << describe(w);
             }
         }
     }

@@ -91,7 +91,14 @@ store::Manifest new_header(const std::filesystem::path& case_file, const Ensight
 }
 
 // --append: the store must have been made from this run, the same way.
-void check_same_columns(const store::Manifest& m, const Plan& plan) {
+void check_same_columns(const store::Manifest& m, const Plan& plan, double precision) {
+    if (precision > 0.0 && precision != m.attributes[0].precision) {
+        throw ValueError(fmt::format("the store keeps positions {}, not to within {} m",
+                                     m.attributes[0].precision > 0.0
+                                         ? fmt::format("to within {} m", m.attributes[0].precision)
+                                         : std::string("exactly"),
+                                     precision));
+    }
     if (m.ids.source != id_source_name(plan.ids.source)) {
         throw ValueError(fmt::format("the store's IDs come from '{}', not '{}'", m.ids.source,
                                      id_source_name(plan.ids.source)));
@@ -264,7 +271,7 @@ store::StoreWriter open_writer(const std::filesystem::path& case_file,
         return writer;
     }
     auto writer = store::StoreWriter::append(store_path, o.when_locked);
-    check_same_columns(writer.manifest(), plan);
+    check_same_columns(writer.manifest(), plan, o.store.position_precision);
     check_same_times(writer.manifest(), run, writer.next_step());
     predict_positions(writer);
     return writer;

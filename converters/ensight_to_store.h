@@ -35,7 +35,7 @@ struct ConvertOptions {
     bool progress = true;
     /// Steps held in memory at once (read, being added to their chunk, waiting to be listed),
     /// besides the two the chunk being built keeps.
-    std::size_t steps_in_flight = 3;
+    std::size_t steps_in_flight = 2;
 };
 
 struct ConvertSummary {

@@ -21,9 +21,9 @@ namespace {
 
 constexpr std::array<std::string_view, 7> kTypeNames = {"float32", "float64", "int32", "uint32",
                                                         "int64",   "uint64",  "uint8"};
-constexpr std::array<std::string_view, 8> kCodecNames = {
-    "raw", "shuffle-zstd", "delta-shuffle-zstd", "constant", "lz4", "runs", "predicted-pack",
-    "predicted-zstd"};
+constexpr std::array<std::string_view, 9> kCodecNames = {
+    "raw",  "shuffle-zstd",   "delta-shuffle-zstd", "constant", "lz4",
+    "runs", "predicted-pack", "predicted-zstd",     "quantized"};
 
 // Byte k of value i goes to k * n + i. Fixed element sizes let the compiler unroll the inner
 // loop; the shuffle runs over every byte a step loads.
@@ -433,6 +433,7 @@ void decode_block(Codec codec, std::span<const std::byte> stored, std::span<std:
             return;
         case Codec::predicted_pack:
         case Codec::predicted_zstd:
+        case Codec::quantized:
             break;
     }
     throw_undecodable(codec);
@@ -489,6 +490,7 @@ void decode_block_prefix(Codec codec, std::span<const std::byte> stored, std::sp
         }
         case Codec::predicted_pack:
         case Codec::predicted_zstd:
+        case Codec::quantized:
             break;
     }
     throw_undecodable(codec);
@@ -563,6 +565,7 @@ void decode_block_rows(Codec codec, std::span<const std::byte> stored, std::span
             return;
         case Codec::predicted_pack:
         case Codec::predicted_zstd:
+        case Codec::quantized:
             break;
     }
     throw_undecodable(codec);

@@ -47,11 +47,14 @@ enum class Codec : std::uint8_t {
     predicted_pack = 6,
     /// The same residuals byte-shuffled and zstd-compressed: smaller, slower (--compact).
     predicted_zstd = 7,
+    /// Positions rounded to multiples of a quantum (convert --position-precision, lossy within
+    /// a stated bound): the multiples' differences from the prediction's, bit-packed.
+    quantized = 8,
 };
 
-/// Codecs whose blocks need the previous step's values to decode.
+/// Codecs whose blocks are decoded with a prediction (predicted_codec.h).
 [[nodiscard]] constexpr bool is_predicted(Codec c) {
-    return c == Codec::predicted_pack || c == Codec::predicted_zstd;
+    return c == Codec::predicted_pack || c == Codec::predicted_zstd || c == Codec::quantized;
 }
 
 [[nodiscard]] std::size_t value_size(ValueType type);

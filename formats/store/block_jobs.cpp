@@ -30,6 +30,20 @@ EncodedBlock smallest_predicted(const BlockJob& j, int level) {
 }
 
 EncodedBlock encode_job(const BlockJob& j, int level) {
+    if (j.quantum > 0.0) {
+        if (auto b = encode_block(j.raw, 4, Codec::raw, level); b.codec == Codec::constant) {
+            return b;
+        }
+        Prediction p;
+        p.predictor = Predictor::none;  // a chunk's first step
+        if (j.prediction) {
+            p = *j.prediction;
+        }
+        if (auto b = encode_quantized(floats_of(j), j.components, p, j.quantum)) {
+            return std::move(*b);
+        }
+        // Else the rounded values, stored exactly as below.
+    }
     if (!j.prediction) {
         auto b = encode_block(j.raw, value_size(j.type), j.codec, level, j.components);
         // A compact store's first step of a chunk keeps any saving zstd makes.

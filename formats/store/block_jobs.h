@@ -21,6 +21,8 @@ struct BlockJob {
     /// For a column at a chunk's later step: what it is predicted from, and with which codec.
     std::optional<Prediction> prediction = std::nullopt;
     Codec predicted_codec = Codec::raw;
+    /// Positions of a store with --position-precision: the quantum they were rounded to.
+    double quantum = 0.0;
     EncodedBlock encoded = {};
 };
 

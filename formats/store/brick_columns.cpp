@@ -52,6 +52,9 @@ Prediction BrickColumns::prediction_for(std::size_t a, std::uint32_t step,
                                         const PredictedHeader& header, std::uint64_t offset) {
     Prediction p;
     p.predictor = header.predictor;
+    if (header.predictor == Predictor::none) {
+        return p;
+    }
     p.previous = columns_[a].now;
     if (header.predictor == Predictor::trapezoid) {
         const std::size_t v = header.velocity_attribute;
@@ -77,13 +80,13 @@ void BrickColumns::advance(std::size_t a) {
     if (!is_predicted(e.codec)) {
         chunk_.read(e, std::as_writable_bytes(std::span(c.next)));
     } else {
-        if (c.step < 0) {
+        const auto header = chunk_.predicted_header_of(e);
+        if (c.step < 0 && header.predictor != Predictor::none) {
             throw FormatError(chunk_.path().string(), std::nullopt, e.offset,
                               fmt::format("column '{}' brick {} is predicted at the chunk's first "
                                           "step, which has no step before it",
                                           attributes_[a].name, brick_));
         }
-        const auto header = chunk_.predicted_header_of(e);
         const Prediction p = prediction_for(a, step, header, e.offset);
         chunk_.read_predicted(e, p, c.next);
     }

@@ -12,6 +12,7 @@
 #include "formats/store/block_jobs.h"
 #include "formats/store/chunk_file.h"
 #include "formats/store/chunk_rows.h"
+#include "formats/store/predicted_codec.h"
 #include "formats/store/track_frames.h"
 
 namespace granary::store {
@@ -126,6 +127,7 @@ struct StepTail {
     std::vector<std::uint8_t> presence;          // per row known, when some are absent
     std::vector<std::vector<float>> last_rows;  // per attribute: rows after the written bricks
     StepIndex index;                             // of the written bricks
+    std::vector<double> quanta;                  // per brick: positions' quantum (lossy stores)
 };
 
 // Parts: coordinates and variables every step, elements where the topology changes.
@@ -206,7 +208,8 @@ struct ChunkBuilder::State {
                                                        const BrickValues* before_values,
                                                        double dt) const;
     void column_jobs(std::uint32_t step, std::size_t b, const BrickValues& values,
-                     const BrickValues* previous, double dt);
+                     const BrickValues* previous, double dt, double quantum);
+    [[nodiscard]] std::vector<double> quantize_positions();
     void finish_step(std::size_t s, std::vector<BrickValues>& previous,
                      std::vector<std::vector<std::vector<float>>>& previous_store);
     void id_index();
@@ -277,8 +280,27 @@ std::optional<Prediction> ChunkBuilder::State::prediction(std::size_t a,
     return p;
 }
 
+// --position-precision: each brick's positions rounded to multiples of a quantum that keeps
+// them within the precision (predicted_codec.h), before anything is computed from them, so
+// that bounds, ranges and the next step's prediction are of what a reader gets back.
+std::vector<double> ChunkBuilder::State::quantize_positions() {
+    const double precision = layout.attributes[0].precision;
+    if (!(precision > 0.0)) {
+        return {};
+    }
+    const std::size_t B = brick_rows();
+    const std::size_t R = row_map.rows();
+    std::vector<double> quanta((R + B - 1) / B);
+    tbb::parallel_for(std::size_t{0}, quanta.size(), [&](std::size_t b) {
+        auto values = std::span(now[0]).subspan(3 * b * B, 3 * (std::min(R, (b + 1) * B) - b * B));
+        quanta[b] = quantum_for(values, precision);
+        quantize(values, quanta[b]);
+    });
+    return quanta;
+}
+
 void ChunkBuilder::State::column_jobs(std::uint32_t step, std::size_t b, const BrickValues& values,
-                                      const BrickValues* previous, double dt) {
+                                      const BrickValues* previous, double dt, double quantum) {
     for (std::size_t a = 0; a < layout.attributes.size(); ++a) {
         const auto& info = layout.attributes[a];
         BlockJob j{{BlockKind::column, step, static_cast<std::uint32_t>(b), info.name},
@@ -288,6 +310,7 @@ void ChunkBuilder::State::column_jobs(std::uint32_t step, std::size_t b, const B
                    info.codec};
         j.prediction = prediction(a, values, previous, dt);
         j.predicted_codec = layout.predicted_codec;  // also marks a compact store's first step
+        j.quantum = a == 0 ? quantum : 0.0;
         jobs.push_back(std::move(j));
     }
 }
@@ -311,7 +334,7 @@ void ChunkBuilder::add(const StepContent& content, bool topology_here) {
     st.scatter(p, row_of);
     const std::size_t R = st.row_map.rows();
     const std::size_t B = st.brick_rows();
-    StepTail tail{p.time, R, p.count(), R / B, st.presence, {}, {}};
+    StepTail tail{p.time, R, p.count(), R / B, st.presence, {}, {}, st.quantize_positions()};
     // The bricks filled so far; the last, partly filled one waits for finish().
     std::vector<BrickStats> stats(tail.written_bricks);
     tbb::parallel_for(std::size_t{0}, tail.written_bricks, [&](std::size_t b) {
@@ -326,7 +349,8 @@ void ChunkBuilder::add(const StepContent& content, bool topology_here) {
     for (std::size_t b = 0; b < tail.written_bricks; ++b) {
         const auto values = st.brick(st.now, b, B);
         const auto previous = st.brick(st.before, b, B);
-        st.column_jobs(static_cast<std::uint32_t>(s), b, values, s > 0 ? &previous : nullptr, dt);
+        st.column_jobs(static_cast<std::uint32_t>(s), b, values, s > 0 ? &previous : nullptr, dt,
+                       tail.quanta.empty() ? 0.0 : tail.quanta[b]);
     }
     for (std::size_t a = 0; a < st.now.size(); ++a) {
         const std::size_t nc = components_of(st.layout, a);
@@ -376,7 +400,7 @@ void ChunkBuilder::State::finish_step(std::size_t s, std::vector<BrickValues>& p
         }
         index.add(stats_of(values[b], present.data(), n, layout), out.min, out.max);
         column_jobs(static_cast<std::uint32_t>(s), b, values[b], s > 0 ? &previous[b] : nullptr,
-                    dt);
+                    dt, b < tail.quanta.size() ? tail.quanta[b] : 0.0);
     }
     const auto step = static_cast<std::uint32_t>(s);
     std::vector<std::uint8_t> presence_all;

@@ -188,7 +188,7 @@ std::vector<BlockEntry> parse_directory(std::span<const std::byte> bytes, std::u
         e.raw_size = get<std::uint64_t>(bytes, at + 32);
         e.hash = get<std::uint64_t>(bytes, at + 40);
         at += kEntryFixedSize;
-        if (!known_kind(kind) || codec > 7 || type > 6 || e.components == 0 ||
+        if (!known_kind(kind) || codec > 8 || type > 6 || e.components == 0 ||
             name_length > kMaxNameLength || at + name_length > bytes.size()) {
             throw ValueError(fmt::format("directory entry {} is malformed", i));
         }
@@ -253,6 +253,12 @@ void ChunkWriter::add(BlockKey key, ValueType type, std::uint8_t components, std
     e.hash = checksum(stored);
     file_.write_at(offset_, stored.data(), stored.size());
     offset_ += stored.size();
+    // The disk starts on what is written while the converter goes on, so that the commit's
+    // flush finds little left to wait for.
+    if (offset_ - written_back_ >= kWritebackBytes) {
+        file_.start_writeback();
+        written_back_ = offset_;
+    }
     raw_bytes_ += raw_size;
     entries_.push_back(std::move(e));
 }

@@ -109,7 +109,9 @@ class ChunkWriter {
   private:
     std::filesystem::path path_;
     StagedFile file_;
+    static constexpr std::uint64_t kWritebackBytes = std::uint64_t{32} << 20;
     std::uint64_t offset_ = kChunkHeaderSize;
+    std::uint64_t written_back_ = 0;
     std::uint64_t raw_bytes_ = 0;
     std::vector<BlockEntry> entries_;
 };

@@ -81,17 +81,38 @@ Box finite_box(std::span<const std::uint32_t> which, std::span<const float> xyz)
     return box;
 }
 
-// The particles `which` (indices into the step) in the Morton order of their positions.
+// The particles `which` (indices into the step) in the Morton order of their positions, 10
+// bits an axis: a cell holds about one particle of a million, finer than a brick needs, and
+// three counting passes of 10 bits order a million particles in a few milliseconds where a
+// comparison sort of 63-bit codes took a tenth of a second.
 void morton_order(std::vector<std::uint32_t>& which, std::span<const float> xyz) {
     const Box box = finite_box(which, xyz);
-    std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(which.size());
+    std::vector<std::uint32_t> code(which.size());
     tbb::parallel_for(std::size_t{0}, which.size(), [&](std::size_t k) {
-        keyed[k] = {morton(xyz.data() + 3 * std::size_t{which[k]}, box), which[k]};
+        code[k] = static_cast<std::uint32_t>(morton(xyz.data() + 3 * std::size_t{which[k]}, box) >>
+                                             33);  // the top 10 bits of each axis
     });
-    tbb::parallel_sort(keyed.begin(), keyed.end());
-    for (std::size_t k = 0; k < keyed.size(); ++k) {
-        which[k] = keyed[k].second;
+    std::vector<std::uint32_t> order(which.size());
+    std::iota(order.begin(), order.end(), 0u);
+    std::vector<std::uint32_t> sorted(which.size());
+    for (int pass = 0; pass < 3; ++pass) {
+        const int shift = 10 * pass;
+        std::array<std::uint32_t, 1025> start{};
+        for (const auto k : order) {
+            ++start[((code[k] >> shift) & 1023u) + 1];
+        }
+        for (std::size_t b = 1; b < start.size(); ++b) {
+            start[b] += start[b - 1];
+        }
+        for (const auto k : order) {
+            sorted[start[(code[k] >> shift) & 1023u]++] = k;
+        }
+        std::swap(order, sorted);
     }
+    for (std::size_t k = 0; k < order.size(); ++k) {
+        sorted[k] = which[order[k]];
+    }
+    which = std::move(sorted);
 }
 
 [[noreturn]] void duplicate(std::size_t step, double time, std::uint64_t id) {

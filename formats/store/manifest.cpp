@@ -174,12 +174,16 @@ std::string manifest_to_json(const Manifest& m) {
                 {"expected_wrong", m.ids.expected_wrong}};
     j["attributes"] = json::array();
     for (const auto& a : m.attributes) {
-        j["attributes"].push_back({{"name", a.name},
-                                   {"type", value_type_name(a.type)},
-                                   {"components", a.components},
-                                   {"codec", codec_name(a.codec)},
-                                   {"min", a.min},
-                                   {"max", a.max}});
+        json attribute = {{"name", a.name},
+                          {"type", value_type_name(a.type)},
+                          {"components", a.components},
+                          {"codec", codec_name(a.codec)},
+                          {"min", a.min},
+                          {"max", a.max}};
+        if (a.precision > 0.0) {
+            attribute["precision"] = a.precision;
+        }
+        j["attributes"].push_back(std::move(attribute));
     }
     j["part_variables"] = json::array();
     for (const auto& v : m.part_variables) {
@@ -314,6 +318,12 @@ Manifest manifest_from_json(std::string_view text, const std::string& file) {
         info.components = r.bounded(a, where, "components", 1, 16);
         info.min = r.numbers(a, where, "min");
         info.max = r.numbers(a, where, "max");
+        if (a.contains("precision")) {  // absent: exact, as in stores written before it
+            info.precision = r.number(a, where, "precision");
+            if (!(info.precision > 0.0) || !std::isfinite(info.precision)) {
+                r.fail(where + "/precision", "expected a positive number");
+            }
+        }
         m.attributes.push_back(std::move(info));
     }
     if (m.attributes.empty() || m.attributes[0].name != "position" ||

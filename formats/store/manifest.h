@@ -26,6 +26,8 @@ struct AttributeInfo {
     Codec codec = Codec::shuffle_zstd;  ///< preferred; each block records the codec it got
     std::vector<double> min;            ///< per component, over every step (empty: no values)
     std::vector<double> max;
+    /// Positions stored to within this absolute error (convert --position-precision); 0: exact.
+    double precision = 0.0;
 };
 
 struct StepInfo {

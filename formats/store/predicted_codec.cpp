@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <bit>
+#include <cmath>
+#include <limits>
 #include <cstring>
 #include <optional>
 
@@ -201,6 +203,9 @@ void put_header(const Prediction& p, std::vector<std::byte>& out) {
 }
 
 void check_prediction(const Prediction& p, std::size_t values) {
+    if (p.predictor == Predictor::none) {
+        return;
+    }
     const bool sized = p.previous.size() == values &&
                        (p.predictor == Predictor::previous ||
                         (p.velocity_before.size() == values && p.velocity_now.size() == values));
@@ -214,6 +219,10 @@ void check_prediction(const Prediction& p, std::size_t values) {
 
 void predict(const Prediction& p, std::span<float> out) {
     check_prediction(p, out.size());
+    if (p.predictor == Predictor::none) {
+        std::fill(out.begin(), out.end(), 0.0f);
+        return;
+    }
     if (p.predictor == Predictor::previous) {
         std::copy(p.previous.begin(), p.previous.end(), out.begin());
         return;
@@ -265,7 +274,7 @@ PredictedHeader predicted_header(std::span<const std::byte> stored) {
                                      stored.size(), kPredictedHeaderSize));
     }
     const auto predictor = static_cast<std::uint8_t>(stored[0]);
-    if (predictor > 1 || stored[1] != std::byte{0}) {
+    if (predictor > 2 || stored[1] != std::byte{0}) {
         throw ValueError(fmt::format("a predicted block names predictor {}", predictor));
     }
     PredictedHeader h;
@@ -273,6 +282,98 @@ PredictedHeader predicted_header(std::span<const std::byte> stored) {
     std::memcpy(&h.velocity_attribute, stored.data() + 2, 2);
     std::memcpy(&h.half_dt, stored.data() + 4, 4);
     return h;
+}
+
+double quantum_for(std::span<const float> values, double precision) {
+    float largest = 0.0f;
+    for (const float v : values) {
+        if (!std::isfinite(v)) {
+            throw ValueError(fmt::format("a position is {}: --position-precision needs finite "
+                                         "positions",
+                                         v));
+        }
+        largest = std::max(largest, std::abs(v));
+    }
+    const double ulp = std::nextafter(largest, std::numeric_limits<float>::infinity()) - largest;
+    const double quantum = 2.0 * precision - 2.0 * ulp;
+    // The multiples must also be told apart once stored as floats: two float steps at least.
+    if (quantum < 2.0 * ulp) {
+        throw ValueError(fmt::format("--position-precision {} is finer than float32 holds at "
+                                     "|x| = {} (one float step there is {})",
+                                     precision, largest, ulp));
+    }
+    return quantum;
+}
+
+void quantize(std::span<float> values, double quantum) {
+    for (auto& v : values) {
+        v = static_cast<float>(std::nearbyint(static_cast<double>(v) / quantum) * quantum);
+    }
+}
+
+namespace {
+
+// The multiple of `quantum` nearest v (v finite, the quotient within 2^62).
+std::optional<std::int64_t> multiple(float v, double quantum) {
+    const double m = std::nearbyint(static_cast<double>(v) / quantum);
+    if (!std::isfinite(m) || std::abs(m) > 4.0e18) {
+        return std::nullopt;
+    }
+    return static_cast<std::int64_t>(m);
+}
+
+void decode_quantized(std::span<const std::byte> stored, std::size_t components,
+                      const Prediction& prediction, std::span<float> out) {
+    double quantum = 0.0;
+    if (stored.size() < kQuantizedHeaderSize) {
+        throw ValueError(fmt::format("a quantized block of {} bytes has no {}-byte header",
+                                     stored.size(), kQuantizedHeaderSize));
+    }
+    std::memcpy(&quantum, stored.data() + kPredictedHeaderSize, 8);
+    if (!(quantum > 0.0) || !std::isfinite(quantum)) {
+        throw ValueError(fmt::format("a quantized block's quantum is {}", quantum));
+    }
+    const auto z = scratch<std::uint32_t, 1>(out.size());
+    unpack(stored.subspan(kQuantizedHeaderSize), components, z);
+    const auto guess = scratch<float, 0>(out.size());
+    predict(prediction, guess);
+    for (std::size_t i = 0; i < out.size(); ++i) {
+        const auto p = multiple(guess[i], quantum);
+        if (!p) {
+            throw ValueError("a quantized block's prediction is not finite");
+        }
+        const auto r = static_cast<std::int32_t>(unzigzag(z[i]));
+        out[i] = static_cast<float>(static_cast<double>(*p + r) * quantum);
+    }
+}
+
+}  // namespace
+
+std::optional<EncodedBlock> encode_quantized(std::span<const float> values,
+                                             std::size_t components, const Prediction& prediction,
+                                             double quantum) {
+    if (components == 0 || values.size() % components != 0 || !(quantum > 0.0)) {
+        throw ValueError(fmt::format("{} values are not tuples of {} with a positive quantum",
+                                     values.size(), components));
+    }
+    const auto guess = scratch<float, 0>(values.size());
+    predict(prediction, guess);
+    const auto z = scratch<std::uint32_t, 1>(values.size());
+    for (std::size_t i = 0; i < values.size(); ++i) {
+        const auto q = multiple(values[i], quantum);
+        const auto p = multiple(guess[i], quantum);
+        if (!q || !p || *q - *p > INT32_MAX || *q - *p < INT32_MIN) {
+            return std::nullopt;
+        }
+        z[i] = zigzag(static_cast<std::uint32_t>(static_cast<std::int32_t>(*q - *p)));
+    }
+    auto packed = pack(z, components, kQuantizedHeaderSize, values.size() * 4);
+    if (!packed) {
+        return std::nullopt;
+    }
+    put_header(prediction, *packed);
+    std::memcpy(packed->data() + kPredictedHeaderSize, &quantum, 8);
+    return EncodedBlock{Codec::quantized, std::move(*packed), {}};
 }
 
 void decode_predicted(Codec codec, std::span<const std::byte> stored, std::size_t components,
@@ -284,6 +385,12 @@ void decode_predicted(Codec codec, std::span<const std::byte> stored, std::size_
     if (header.predictor != prediction.predictor) {
         throw ValueError("a predicted block decoded with another predictor than its own");
     }
+    Prediction p = prediction;
+    p.half_dt = header.half_dt;
+    if (codec == Codec::quantized) {
+        decode_quantized(stored, components, p, out);
+        return;
+    }
     const auto body = stored.subspan(kPredictedHeaderSize);
     const auto z = scratch<std::uint32_t, 1>(out.size());
     if (codec == Codec::predicted_pack) {
@@ -293,8 +400,6 @@ void decode_predicted(Codec codec, std::span<const std::byte> stored, std::size_
     } else {
         throw ValueError(fmt::format("codec '{}' does not predict", codec_name(codec)));
     }
-    Prediction p = prediction;
-    p.half_dt = header.half_dt;
     const auto guess = scratch<float, 0>(out.size());
     predict(p, guess);
     restore(z, guess, out);

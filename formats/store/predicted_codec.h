@@ -23,6 +23,8 @@ enum class Predictor : std::uint8_t {
     /// Positions: x_prev + h · (v_prev + v), h = Δt / 2 (the trapezoid rule, as the tracker
     /// predicts), with v the velocity attribute the header names.
     trapezoid = 1,
+    /// Zero: a quantized block at a chunk's first step, which has no step before it.
+    none = 2,
 };
 
 /// What a predicted block is predicted from: spans of the same rows as the block.
@@ -41,8 +43,27 @@ struct PredictedHeader {
     Predictor predictor = Predictor::previous;
     std::uint16_t velocity_attribute = 0;
     float half_dt = 0.0f;
+    double quantum = 0.0;  ///< quantized blocks: the spacing values are multiples of
 };
 inline constexpr std::size_t kPredictedHeaderSize = 8;
+/// A quantized block's header: the predicted header, then the quantum (float64).
+inline constexpr std::size_t kQuantizedHeaderSize = 16;
+
+/// The quantum that keeps every value of `values` within `precision` of itself once rounded
+/// to a multiple of it and stored as float32: 2·precision less two float steps at the largest
+/// |value|. Throws ValueError when float32 cannot resolve `precision` there, or a value is not
+/// finite.
+[[nodiscard]] double quantum_for(std::span<const float> values, double precision);
+/// Rounds `values` in place to float32 multiples of `quantum` (as the quantized codec stores
+/// them).
+void quantize(std::span<float> values, double quantum);
+/// Encodes values already quantized to `quantum` as their multiples' differences from the
+/// prediction's (Predictor::none at a chunk's first step), bit-packed; nothing when a
+/// difference does not fit in 32 bits or the prediction is not finite.
+[[nodiscard]] std::optional<EncodedBlock> encode_quantized(std::span<const float> values,
+                                                           std::size_t components,
+                                                           const Prediction& prediction,
+                                                           double quantum);
 
 /// Encodes `values` (tuples of `components`) against `prediction` with `codec`
 /// (Codec::predicted_pack or Codec::predicted_zstd), or nothing when that would not save
@@ -56,7 +77,7 @@ inline constexpr std::size_t kPredictedHeaderSize = 8;
 /// Parses and checks a predicted block's header (ValueError when malformed).
 [[nodiscard]] PredictedHeader predicted_header(std::span<const std::byte> stored);
 
-/// Decodes a predicted block into `out` (the block's raw size in floats). `prediction` must be
+/// Decodes a predicted or quantized block into `out` (the block's raw size in floats). `prediction` must be
 /// what the header names (the spans as long as `out`). Throws ValueError when the bytes do not
 /// decode to exactly that size.
 void decode_predicted(Codec codec, std::span<const std::byte> stored, std::size_t components,

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+
 #include <algorithm>
 
 #include "core/error.h"
@@ -80,6 +82,10 @@ StoreWriter::StoreWriter(std::filesystem::path path, Manifest header, const Stor
     zstd_level_ = options.zstd_level;
     predicted_codec_ = options.predicted_codec;
     compact_index_ = options.compact_index;
+    if (options.position_precision < 0.0 || !std::isfinite(options.position_precision)) {
+        throw ValueError(fmt::format("a position precision of {} m", options.position_precision));
+    }
+    manifest_.attributes[0].precision = options.position_precision;
     manifest_.chunks.clear();
     manifest_.steps.clear();
     manifest_.topologies.clear();

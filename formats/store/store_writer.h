@@ -40,6 +40,9 @@ struct StoreOptions {
     /// The ID index compressed (zstd) instead of raw: 20 bytes a row and chunk fewer, a slower
     /// first read of each chunk.
     bool compact_index = false;
+    /// Positions stored to within this absolute error (lossy; 0: exact, the default). Each
+    /// brick's positions are rounded to multiples of a quantum just under twice it.
+    double position_precision = 0.0;
 };
 
 /// The lock file inside a store, held by whichever process writes it.

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <bit>
+#include <cmath>
 #include <map>
 #include <fstream>
 #include <random>
@@ -152,7 +153,8 @@ std::vector<StepContent> run_with_newcomers(std::size_t steps) {
 }
 
 std::filesystem::path write_store(const std::filesystem::path& dir,
-                                  const std::vector<StepContent>& run, Codec predicted) {
+                                  const std::vector<StepContent>& run, Codec predicted,
+                                  double precision = 0.0) {
     Manifest header;
     header.generator = "predicted_test";
     header.attributes = {{"position", ValueType::float32, 3, Codec::raw, {}, {}},
@@ -162,6 +164,7 @@ std::filesystem::path write_store(const std::filesystem::path& dir,
     options.brick_rows = 64;
     options.steps_per_chunk = 5;
     options.predicted_codec = predicted;
+    options.position_precision = precision;
     const auto path = dir / "run.granary";
     StoreWriter writer(path, header, options, false);
     writer.predict_positions_from("velocity");
@@ -219,6 +222,47 @@ TEST(ChunkBuilder, ParticlesAppearingLaterReadBackExactlyInAnyOrderOfSteps) {
             EXPECT_EQ(t.present[t.at(0, s)] != 0, s >= 7) << "step " << s;
         }
     }
+}
+
+TEST(ChunkBuilder, APositionPrecisionKeepsEveryPositionWithinItAndEverythingElseExact) {
+    const auto dir = granary::testing::scratch_path("predicted-precision");
+    const auto run = run_with_newcomers(12);
+    const double precision = 1e-5;
+    const auto path = write_store(dir, run, Codec::predicted_pack, precision);
+    const auto store = Store::open(path);
+    EXPECT_EQ(store.manifest().attributes[0].precision, precision);
+    double worst = 0.0;
+    for (std::size_t s = 0; s < run.size(); ++s) {
+        const auto p = store.read_step(s);
+        const auto& want = run[s].particles;
+        std::map<std::uint64_t, std::size_t> at;
+        for (std::size_t i = 0; i < want.count(); ++i) {
+            at[want.ids[i]] = i;
+        }
+        ASSERT_EQ(p.count(), want.count());
+        for (std::size_t i = 0; i < p.count(); ++i) {
+            const auto j = at.at(p.ids[i]);
+            for (int k = 0; k < 3; ++k) {
+                worst = std::max(worst, std::abs(double{p.position[3 * i + k]} -
+                                                 double{want.position[3 * j + k]}));
+            }
+            ASSERT_TRUE(same_bits(std::span(p.attributes[0]).subspan(3 * i, 3),
+                                  std::span(want.attributes[0]).subspan(3 * j, 3)));
+        }
+    }
+    EXPECT_LE(worst, precision);
+    EXPECT_GT(worst, precision / 10);  // rounded, not kept exactly
+    EXPECT_TRUE(verify_store(store).intact());
+    // Bounds and ranges are of the rounded positions a reader gets.
+    const auto p = store.read_step(11);
+    const auto& b = *store.manifest().steps[11].bounds;
+    for (std::size_t i = 0; i < p.count(); ++i) {
+        EXPECT_GE(p.position[3 * i], b[0]);
+        EXPECT_LE(p.position[3 * i], b[3]);
+    }
+    const auto quanta = dir / "fine";
+    EXPECT_THAT([&] { (void)write_store(quanta, run, Codec::predicted_pack, 1e-12); },
+                ::testing::ThrowsMessage<ValueError>(HasSubstr("finer than float32 holds")));
 }
 
 TEST(ChunkBuilder, AStepListingAnIdTwiceIsRefusedNamingIt) {

@@ -186,6 +186,11 @@ Action setup_convert(CLI::App& app) {
                  "The smallest lossless store: every column and the ID index zstd-compressed, "
                  "the steps after a chunk's first coded from the step before with zstd (same as "
                  "--codec zstd --position-codec zstd); slower to convert and to load");
+    app.add_option("--position-precision", r->options.store.position_precision,
+                   "Store positions to within this absolute error in metres instead of exactly "
+                   "(lossy: e.g. 1e-6 for micrometres; every position read back is within it); "
+                   "smaller stores where the error is known to be harmless")
+        ->check(CLI::PositiveNumber);
     app.add_flag("--no-predict", r->no_predict,
                  "Store every step on its own instead of as its difference from the step before "
                  "(larger; a step read alone then decodes nothing before it)");

@@ -9,8 +9,9 @@ add_library(granary_core
     stale_staging.cpp
     file_lock.cpp
     edit_distance.cpp
+    morton_order.cpp
 )
 add_library(granary::core ALIAS granary_core)
 target_include_directories(granary_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(granary_core PUBLIC fmt::fmt PRIVATE spdlog::spdlog)
+target_link_libraries(granary_core PUBLIC fmt::fmt PRIVATE spdlog::spdlog TBB::tbb)
 granary_target_warnings(granary_core)

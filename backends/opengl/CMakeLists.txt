@@ -25,7 +25,6 @@ add_library(granary_opengl
     egl_context.cpp
     gl_program.cpp
     particle_buffers.cpp
-    spatial_order.cpp
     opengl_renderer.cpp
     ${granary_shader_cpp}
 )

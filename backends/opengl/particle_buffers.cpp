@@ -6,8 +6,8 @@
 #include <algorithm>
 #include <cstring>
 
-#include "backends/opengl/spatial_order.h"
 #include "backends/shading.h"
+#include "core/morton_order.h"
 
 namespace granary::render::gl {
 
@@ -28,7 +28,9 @@ GpuParticleBatch upload_particles(const ParticleBatch& batch, std::size_t chunk_
         largest = std::max(largest, s.w);
     }
     out.radius_scale = largest > 0.0f ? largest : 1.0f;
-    out.source = morton_order(batch.spheres);
+    static_assert(sizeof(glm::vec4) == 4 * sizeof(float));
+    out.source = morton_order(
+        std::span(reinterpret_cast<const float*>(batch.spheres.data()), 4 * n), 4);
     const auto& source = out.source;
     out.opacity_mode = batch.opacity.scalar.empty() ? 0 : 1;
     out.opacity = batch.opacity.opacity;

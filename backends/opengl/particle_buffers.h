@@ -3,7 +3,7 @@
 // buffer grows with the run: 16 bytes a particle (x y z float32, radius as a float16 fraction of
 // the batch's largest radius, colour map t as unorm16), plus per-item colours (12 bytes) or
 // opacities (4 bytes) only for batches that have them. The particles go up in Morton order
-// (spatial_order.h); `source` maps a GPU index back to the batch's.
+// (core/morton_order.h); `source` maps a GPU index back to the batch's.
 
 #include <cstddef>
 #include <cstdint>

@@ -14,6 +14,7 @@
 #include <numeric>
 
 #include "core/error.h"
+#include "core/morton_order.h"
 
 namespace granary::store {
 namespace {
@@ -41,74 +42,14 @@ MinMax id_bounds(std::span<const std::uint64_t> ids) {
         });
 }
 
-// Spreads the low 21 bits of v so that two zero bits follow each.
-std::uint64_t spread_bits(std::uint64_t v) {
-    v &= 0x1fffff;
-    v = (v | v << 32) & 0x1f00000000ffffull;
-    v = (v | v << 16) & 0x1f0000ff0000ffull;
-    v = (v | v << 8) & 0x100f00f00f00f00full;
-    v = (v | v << 4) & 0x10c30c30c30c30c3ull;
-    v = (v | v << 2) & 0x1249249249249249ull;
-    return v;
-}
-
-using Box = std::array<double, 6>;
-
-std::uint64_t morton(const float* p, const Box& box) {
-    std::uint64_t code = 0;
-    for (int a = 0; a < 3; ++a) {
-        const double extent = box[a + 3] - box[a];
-        double t = extent > 0.0 ? (static_cast<double>(p[a]) - box[a]) / extent : 0.0;
-        t = std::isfinite(t) ? std::clamp(t, 0.0, 1.0) : 0.0;
-        code |= spread_bits(static_cast<std::uint64_t>(t * 2097151.0)) << a;
-    }
-    return code;
-}
-
-Box finite_box(std::span<const std::uint32_t> which, std::span<const float> xyz) {
-    Box box = {std::numeric_limits<double>::max(),    std::numeric_limits<double>::max(),
-               std::numeric_limits<double>::max(),    std::numeric_limits<double>::lowest(),
-               std::numeric_limits<double>::lowest(), std::numeric_limits<double>::lowest()};
-    for (const auto i : which) {
-        for (int a = 0; a < 3; ++a) {
-            const float v = xyz[3 * i + a];
-            if (std::isfinite(v)) {
-                box[a] = std::min<double>(box[a], v);
-                box[a + 3] = std::max<double>(box[a + 3], v);
-            }
-        }
-    }
-    return box;
-}
-
-// The particles `which` (indices into the step) in the Morton order of their positions, 10
-// bits an axis: a cell holds about one particle of a million, finer than a brick needs, and
-// three counting passes of 10 bits order a million particles in a few milliseconds where a
-// comparison sort of 63-bit codes took a tenth of a second.
-void morton_order(std::vector<std::uint32_t>& which, std::span<const float> xyz) {
-    const Box box = finite_box(which, xyz);
-    std::vector<std::uint32_t> code(which.size());
+// The particles `which` (indices into the step) in the Morton order of their positions there.
+void morton_order_of(std::vector<std::uint32_t>& which, std::span<const float> xyz) {
+    std::vector<float> points(3 * which.size());
     tbb::parallel_for(std::size_t{0}, which.size(), [&](std::size_t k) {
-        code[k] = static_cast<std::uint32_t>(morton(xyz.data() + 3 * std::size_t{which[k]}, box) >>
-                                             33);  // the top 10 bits of each axis
+        std::copy_n(xyz.data() + 3 * std::size_t{which[k]}, 3, points.data() + 3 * k);
     });
-    std::vector<std::uint32_t> order(which.size());
-    std::iota(order.begin(), order.end(), 0u);
+    const auto order = morton_order(points, 3);
     std::vector<std::uint32_t> sorted(which.size());
-    for (int pass = 0; pass < 3; ++pass) {
-        const int shift = 10 * pass;
-        std::array<std::uint32_t, 1025> start{};
-        for (const auto k : order) {
-            ++start[((code[k] >> shift) & 1023u) + 1];
-        }
-        for (std::size_t b = 1; b < start.size(); ++b) {
-            start[b] += start[b - 1];
-        }
-        for (const auto k : order) {
-            sorted[start[(code[k] >> shift) & 1023u]++] = k;
-        }
-        std::swap(order, sorted);
-    }
     for (std::size_t k = 0; k < order.size(); ++k) {
         sorted[k] = which[order[k]];
     }
@@ -172,7 +113,7 @@ void ChunkRowMap::add_rows(std::span<const std::uint64_t> ids, std::span<const f
         throw ValueError(fmt::format("{} particles in one chunk is too many",
                                      row_ids_.size() + fresh.size()));
     }
-    morton_order(fresh, xyz);
+    morton_order_of(fresh, xyz);
     const auto stamp = static_cast<std::uint32_t>(steps_);
     for (const auto i : fresh) {
         if (find(ids[i]) != kNoRow) {  // given a row a moment ago: listed twice in this step

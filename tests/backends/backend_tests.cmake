@@ -16,6 +16,6 @@ endif()
 # several contexts in one process. Skipped at run time where no OpenGL 4.5 context can be made.
 if(TARGET granary_opengl)
     granary_add_test(opengl_renderer_test LABELS unit LOADS_MESA
-        SOURCES backends/opengl_renderer_test.cpp backends/spatial_order_test.cpp
+        SOURCES backends/opengl_renderer_test.cpp
         LIBS granary_opengl granary_backends)
 endif()

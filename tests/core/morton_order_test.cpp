@@ -1,6 +1,9 @@
-// The Morton order the OpenGL backend uploads particles in: a permutation, cells before
-// neighbouring cells, stable for equal codes, and local enough to matter.
-#include "backends/opengl/spatial_order.h"
+// The Morton order of the store's rows and the OpenGL backend's uploads: a permutation, cells
+// before neighbouring cells, stable for equal codes, local enough to matter, any stride, and
+// non-finite coordinates placed rather than trusted.
+#include "core/morton_order.h"
+
+#include "core/error.h"
 
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
@@ -8,12 +11,13 @@
 #include <glm/vec4.hpp>
 
 #include <algorithm>
+#include <limits>
 #include <cstdint>
 #include <numeric>
 #include <random>
 #include <vector>
 
-namespace granary::render::gl {
+namespace granary {
 namespace {
 
 // The points of an n × n × n grid of unit spacing, shuffled.
@@ -30,6 +34,11 @@ std::vector<glm::vec4> shuffled_grid(int n, std::uint32_t seed) {
     std::mt19937 rng(seed);
     std::shuffle(out.begin(), out.end(), rng);
     return out;
+}
+
+std::vector<std::uint32_t> morton_order(const std::vector<glm::vec4>& p) {
+    return granary::morton_order(std::span(reinterpret_cast<const float*>(p.data()), 4 * p.size()),
+                                 4);
 }
 
 double mean_step(const std::vector<glm::vec4>& p, const std::vector<std::uint32_t>& order) {
@@ -67,8 +76,17 @@ TEST(MortonOrder, EqualPointsKeepTheirInputOrderAndFlatSetsWork) {
     std::vector<glm::vec4> p = {{1, 1, 0, 1}, {0, 0, 0, 1}, {1, 1, 0, 1}, {0, 0, 0, 1}};
     EXPECT_EQ(morton_order(p), (std::vector<std::uint32_t>{1, 3, 0, 2}));
     EXPECT_EQ(morton_order({glm::vec4(5.0f)}), (std::vector<std::uint32_t>{0}));
-    EXPECT_TRUE(morton_order({}).empty());
+    EXPECT_TRUE(morton_order(std::vector<glm::vec4>{}).empty());
+}
+
+TEST(MortonOrder, ThreeFloatPointsAndNonFiniteCoordinates) {
+    // x y z triples; a NaN or infinite coordinate counts as the low side of the finite box.
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    const float inf = std::numeric_limits<float>::infinity();
+    const std::vector<float> xyz = {3, 3, 3, nan, 0, 0, 0, 0, 0, inf, 3, 3, 1, 1, 1};
+    EXPECT_EQ(granary::morton_order(xyz, 3), (std::vector<std::uint32_t>{1, 2, 4, 3, 0}));
+    EXPECT_THROW((void)granary::morton_order(xyz, 2), ValueError);
 }
 
 }  // namespace
-}  // namespace granary::render::gl
+}  // namespace granary

@@ -1,19 +1,18 @@
-#include "backends/opengl/spatial_order.h"
+#include "core/morton_order.h"
 
 #include <fmt/format.h>
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <limits>
-#include <utility>
-
-#include <glm/common.hpp>
-#include <glm/vec3.hpp>
 
 #include "core/error.h"
 
-namespace granary::render::gl {
+namespace granary {
 namespace {
 
 constexpr int kBitsPerAxis = 10;  // 2^30 cells: far finer than any bed's particles
@@ -30,10 +29,37 @@ std::uint32_t spread_bits(std::uint32_t v) {
     return v;
 }
 
-struct Box {
-    glm::vec3 lo{std::numeric_limits<float>::infinity()};
-    glm::vec3 hi{-std::numeric_limits<float>::infinity()};
-};
+using Box = std::array<float, 6>;  // lo x y z, hi x y z
+
+Box finite_box(std::span<const float> xyz, std::size_t stride, std::size_t n) {
+    const Box empty = {std::numeric_limits<float>::infinity(),
+                       std::numeric_limits<float>::infinity(),
+                       std::numeric_limits<float>::infinity(),
+                       -std::numeric_limits<float>::infinity(),
+                       -std::numeric_limits<float>::infinity(),
+                       -std::numeric_limits<float>::infinity()};
+    return tbb::parallel_reduce(
+        tbb::blocked_range<std::size_t>(0, n), empty,
+        [&](const tbb::blocked_range<std::size_t>& r, Box b) {
+            for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                for (std::size_t a = 0; a < 3; ++a) {
+                    const float v = xyz[stride * i + a];
+                    if (std::isfinite(v)) {
+                        b[a] = std::min(b[a], v);
+                        b[a + 3] = std::max(b[a + 3], v);
+                    }
+                }
+            }
+            return b;
+        },
+        [](Box a, const Box& b) {
+            for (std::size_t k = 0; k < 3; ++k) {
+                a[k] = std::min(a[k], b[k]);
+                a[k + 3] = std::max(a[k + 3], b[k + 3]);
+            }
+            return a;
+        });
+}
 
 // One stable pass of a least-significant-digit radix sort of (code << 32 | index) by the digit
 // at `shift`, in parallel blocks: per-block counts, then every block scatters its elements in
@@ -70,36 +96,35 @@ void radix_pass(const std::vector<std::uint64_t>& in, std::vector<std::uint64_t>
     });
 }
 
+std::uint32_t cell(float v, float lo, float scale) {
+    constexpr float kCells = static_cast<float>((1u << kBitsPerAxis) - 1u);
+    const float q = std::isfinite(v) ? std::clamp((v - lo) * scale, 0.0f, kCells) : 0.0f;
+    return static_cast<std::uint32_t>(q);
+}
+
 }  // namespace
 
-std::vector<std::uint32_t> morton_order(const std::vector<glm::vec4>& spheres) {
-    const std::size_t n = spheres.size();
-    if (n > std::numeric_limits<std::uint32_t>::max()) {
-        throw ValueError(fmt::format("{} particles in one batch: the GPU indexes at most 2^32", n));
+std::vector<std::uint32_t> morton_order(std::span<const float> xyz, std::size_t stride) {
+    if (stride < 3) {
+        throw ValueError(fmt::format("points of {} floats have no x y z", stride));
     }
-    const Box box = tbb::parallel_reduce(
-        tbb::blocked_range<std::size_t>(0, n), Box{},
-        [&](const tbb::blocked_range<std::size_t>& r, Box b) {
-            for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                b.lo = glm::min(b.lo, glm::vec3(spheres[i]));
-                b.hi = glm::max(b.hi, glm::vec3(spheres[i]));
-            }
-            return b;
-        },
-        [](const Box& a, const Box& b) {
-            return Box{glm::min(a.lo, b.lo), glm::max(a.hi, b.hi)};
-        });
+    const std::size_t n = xyz.size() / stride;
+    if (n > std::numeric_limits<std::uint32_t>::max()) {
+        throw ValueError(fmt::format("{} points to order: at most 2^32 - 1", n));
+    }
+    const Box box = finite_box(xyz, stride, n);
     constexpr float kCells = static_cast<float>((1u << kBitsPerAxis) - 1u);
-    const glm::vec3 extent = box.hi - box.lo;
-    const glm::vec3 scale(extent.x > 0.0f ? kCells / extent.x : 0.0f,
-                          extent.y > 0.0f ? kCells / extent.y : 0.0f,
-                          extent.z > 0.0f ? kCells / extent.z : 0.0f);
+    std::array<float, 3> scale{};
+    for (std::size_t a = 0; a < 3; ++a) {
+        const float extent = box[a + 3] - box[a];
+        scale[a] = extent > 0.0f && std::isfinite(extent) ? kCells / extent : 0.0f;
+    }
     std::vector<std::uint64_t> keyed(n);
     tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
-        const glm::vec3 q = glm::clamp((glm::vec3(spheres[i]) - box.lo) * scale, 0.0f, kCells);
-        const std::uint32_t code = spread_bits(static_cast<std::uint32_t>(q.x)) |
-                                   (spread_bits(static_cast<std::uint32_t>(q.y)) << 1) |
-                                   (spread_bits(static_cast<std::uint32_t>(q.z)) << 2);
+        const float* p = xyz.data() + stride * i;
+        const std::uint32_t code = spread_bits(cell(p[0], box[0], scale[0])) |
+                                   (spread_bits(cell(p[1], box[1], scale[1])) << 1) |
+                                   (spread_bits(cell(p[2], box[2], scale[2])) << 2);
         keyed[i] = (std::uint64_t{code} << 32) | i;
     });
     // Stable, so equal codes keep their input order (as a sort by (code, index) would).
@@ -114,4 +139,4 @@ std::vector<std::uint32_t> morton_order(const std::vector<glm::vec4>& spheres) {
     return order;
 }
 
-}  // namespace granary::render::gl
+}  // namespace granary

@@ -66,7 +66,7 @@ std::string joined(const std::vector<std::string>& words) {
 const fs::path& store() {
     static const fs::path path = [] {
         const auto run = testing::scratch_path("run");
-        const auto store = testing::scratch_path("run.granary");
+        auto store = testing::scratch_path("run.granary");
         fs::remove_all(run);
         fs::remove_all(store);
         const auto g = granary(

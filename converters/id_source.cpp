@@ -6,6 +6,7 @@
 
 #include "converters/attribute_roles.h"
 #include "core/error.h"
+#include "core/huge_pages.h"
 
 namespace granary::convert {
 namespace {
@@ -130,7 +131,7 @@ void IdResolver::from_file(const IdInput& in, std::vector<std::uint64_t>& ids) c
         throw ValueError(fmt::format("{}: the file lists {} ids for {} particles", step_words(in),
                                      in.file_ids.size(), in.count));
     }
-    ids.resize(in.count);
+    resize_large(ids, in.count);
     for (std::size_t i = 0; i < in.count; ++i) {
         const auto id = in.file_ids[i];
         if (id < 0) {
@@ -150,7 +151,7 @@ void IdResolver::from_variable(const IdInput& in, std::vector<std::uint64_t>& id
                                      in.count));
     }
     seen_.resize(static_cast<std::size_t>(kLargestFloatId) / 64 + 1);
-    ids.resize(in.count);
+    resize_large(ids, in.count);
     for (std::size_t i = 0; i < in.count; ++i) {
         const float f = in.id_values[i];
         if (!(f >= 0.0f) || f > kLargestFloatId || std::floor(f) != f) {
@@ -187,7 +188,7 @@ void IdResolver::by_order(const IdInput& in, std::vector<std::uint64_t>& ids) {
             *first_count_, step_words(in), in.count));
     }
     first_count_ = in.count;
-    ids.resize(in.count);
+    resize_large(ids, in.count);
     for (std::size_t i = 0; i < in.count; ++i) {
         ids[i] = i + 1;
     }

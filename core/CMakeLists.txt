@@ -10,6 +10,7 @@ add_library(granary_core
     file_lock.cpp
     edit_distance.cpp
     morton_order.cpp
+    huge_pages.cpp
 )
 add_library(granary::core ALIAS granary_core)
 target_include_directories(granary_core PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1,5 +1,7 @@
 #include "formats/ensight/binary_input.h"
 
+#include "core/huge_pages.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -192,7 +194,7 @@ template <typename T>
 void BinaryInput::read_vector(std::vector<T>& out, std::size_t n, std::string_view what) {
     // Checked before the vector grows, so a bad count never allocates.
     need(n * 4 + (fortran_ ? 8 : 0), what);
-    out.resize(n);
+    resize_large(out, n);
     read_span(std::span<T>(out), what);
 }
 

@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "core/error.h"
+#include "core/huge_pages.h"
 #include "formats/store/block_jobs.h"
 #include "formats/store/chunk_file.h"
 #include "formats/store/chunk_rows.h"
@@ -223,9 +224,9 @@ void ChunkBuilder::State::scatter(const ParticleStep& p, const std::vector<std::
         const std::size_t nc = components_of(layout, a);
         auto& dst = now[a];
         if (complete) {
-            dst.resize(R * nc);  // every value is written below
+            resize_large(dst, R * nc);  // every value is written below
         } else {
-            dst.assign(R * nc, 0.0f);
+            assign_large(dst, R * nc, 0.0f);
         }
         const auto& src = a == 0 ? p.position : p.attributes[a - 1];
         tbb::parallel_for(std::size_t{0}, p.count(), [&](std::size_t i) {

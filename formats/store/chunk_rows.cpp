@@ -14,6 +14,7 @@
 #include <numeric>
 
 #include "core/error.h"
+#include "core/huge_pages.h"
 #include "core/morton_order.h"
 
 namespace granary::store {
@@ -85,7 +86,8 @@ void ChunkRowMap::reserve_range(std::span<const std::uint64_t> ids) {
         std::max<std::uint64_t>(kDenseRangePerRow * (rows() + ids.size()), kDenseRangeFloor);
     if (span < limit && span < kNoRow) {
         if (lo != base_ || span + 1 != table_.size()) {
-            std::vector<std::uint32_t> wider(span + 1, kNoRow);
+            std::vector<std::uint32_t> wider;
+            assign_large(wider, span + 1, kNoRow);
             std::copy(table_.begin(), table_.end(), wider.begin() + (base_ - lo));
             table_ = std::move(wider);
             base_ = lo;
@@ -114,6 +116,8 @@ void ChunkRowMap::add_rows(std::span<const std::uint64_t> ids, std::span<const f
                                      row_ids_.size() + fresh.size()));
     }
     morton_order_of(fresh, xyz);
+    row_ids_.reserve(row_ids_.size() + fresh.size());
+    stamp_.reserve(stamp_.size() + fresh.size());
     const auto stamp = static_cast<std::uint32_t>(steps_);
     for (const auto i : fresh) {
         if (find(ids[i]) != kNoRow) {  // given a row a moment ago: listed twice in this step
@@ -135,7 +139,8 @@ std::vector<std::uint32_t> ChunkRowMap::add_step(std::span<const std::uint64_t> 
                                                  std::span<const float> xyz, double time) {
     ++steps_;
     reserve_range(ids);
-    std::vector<std::uint32_t> rows(ids.size());
+    std::vector<std::uint32_t> rows;
+    resize_large(rows, ids.size());
     const auto stamp = static_cast<std::uint32_t>(steps_);
     std::atomic<std::size_t> twice{std::numeric_limits<std::size_t>::max()};
     tbb::parallel_for(std::size_t{0}, ids.size(), [&](std::size_t i) {

@@ -21,8 +21,8 @@
 namespace granary::store {
 
 inline constexpr char kChunkMagic[8] = {'G', 'R', 'A', 'N', 'C', 'H', 'N', 'K'};
-inline constexpr std::uint32_t kChunkFormatVersion = 3;
-/// Version 2 files (before tracks) read as they are.
+inline constexpr std::uint32_t kChunkFormatVersion = 4;
+/// Versions 2 (before tracks) and 3 (before predicted and quantized blocks) read as they are.
 inline constexpr std::uint32_t kOldestChunkFormatVersion = 2;
 inline constexpr std::size_t kChunkHeaderSize = 64;
 

@@ -84,12 +84,16 @@ void print_json(const std::string& path, const store::Manifest& m, const StoreFa
     j["particle_counts"] = f.counts;
     j["ids"] = ids_json(m.ids);
     for (const auto& a : m.attributes) {
-        j["attributes"].push_back({{"name", a.name},
-                                   {"type", store::value_type_name(a.type)},
-                                   {"components", a.components},
-                                   {"codec", store::codec_name(a.codec)},
-                                   {"min", a.min},
-                                   {"max", a.max}});
+        nlohmann::json attribute = {{"name", a.name},
+                                    {"type", store::value_type_name(a.type)},
+                                    {"components", a.components},
+                                    {"codec", store::codec_name(a.codec)},
+                                    {"min", a.min},
+                                    {"max", a.max}};
+        if (a.precision > 0.0) {
+            attribute["precision"] = a.precision;
+        }
+        j["attributes"].push_back(std::move(attribute));
     }
     if (auto parts = parts_json(m); !parts.is_null()) {
         j["parts"] = std::move(parts);
@@ -144,8 +148,9 @@ void print_text(const std::string& path, const store::Manifest& m, const StoreFa
         fmt::print("  tracking   {}\n", tracking_words(m.ids));
     }
     for (const auto& a : m.attributes) {
-        fmt::print("  attribute  {:<18} {} x {}  {}\n", a.name, store::value_type_name(a.type),
-                   a.components, range_text(a));
+        fmt::print("  attribute  {:<18} {} x {}  {}{}\n", a.name, store::value_type_name(a.type),
+                   a.components, range_text(a),
+                   a.precision > 0.0 ? fmt::format("  (lossy: within {})", a.precision) : "");
     }
     print_parts(m);
     for (const auto& v : m.part_variables) {

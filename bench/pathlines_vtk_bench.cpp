@@ -33,6 +33,7 @@
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -231,162 +232,165 @@ std::string fmt_seconds(double s) {
     return b;
 }
 
-int run_benchmark(int argc, char** argv) {
+struct Options {
     fs::path dir = fs::temp_directory_path() / "granary-pathlines-bench";
-    std::int64_t particle_count = 20'000;
+    std::int64_t particles = 20'000;
     int steps = 61;
     int reps = 5;
     int vtk_reps = 1;
     fs::path granary = granary_beside_bench();
     bool keep = false;
+};
+
+// The options, or nothing after a usage message.
+std::optional<Options> parse_options(int argc, char** argv) {
+    Options o;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--keep") {
-            keep = true;
+            o.keep = true;
             continue;
         }
         if (i + 1 >= argc) {
             std::fprintf(stderr,
                          "usage: pathlines_vtk_bench [--dir D] [--particles N] [--steps S] "
                          "[--reps R] [--vtk-reps R] [--granary PATH] [--keep]\n");
-            return 2;
+            return std::nullopt;
         }
         const std::string v = argv[++i];
         if (a == "--dir") {
-            dir = v;
+            o.dir = v;
         } else if (a == "--particles") {
-            particle_count = std::stoll(v);
+            o.particles = std::stoll(v);
         } else if (a == "--steps") {
-            steps = std::stoi(v);
+            o.steps = std::stoi(v);
         } else if (a == "--reps") {
-            reps = std::stoi(v);
+            o.reps = std::stoi(v);
         } else if (a == "--vtk-reps") {
-            vtk_reps = std::stoi(v);
+            o.vtk_reps = std::stoi(v);
         } else if (a == "--granary") {
-            granary = v;
+            o.granary = v;
         } else {
             std::fprintf(stderr, "unknown option %s\n", a.c_str());
-            return 2;
+            return std::nullopt;
         }
     }
-    mallopt(M_MMAP_THRESHOLD, 1 << 30);
-    mallopt(M_TRIM_THRESHOLD, 1 << 30);
-    const auto total_start = Clock::now();
-    std::printf("pathlines_vtk_bench: load average %.2f at the start\n", load_average());
+    return o;
+}
 
-    // The run and its store (defaults).
-    const auto ensight_dir = dir / "ribbon";
-    const auto store_path = dir / "ribbon.granary";
-    const auto csv = dir / "pathlines.csv";
-    const auto vtp = dir / "pathlines.vtp";
-    fs::remove_all(dir);
+// The run (defaults of the case) and its store; returns the case file.
+fs::path make_run(const Options& o, const fs::path& store_path) {
+    const auto ensight_dir = o.dir / "ribbon";
+    fs::remove_all(o.dir);
     fs::create_directories(ensight_dir);
-    const auto c = generate::make_case("ribbon-blender", {particle_count, 1});
+    const auto c = generate::make_case("ribbon-blender", {o.particles, 1});
     generate::RunOptions ro;
-    ro.steps = steps;
+    ro.steps = o.steps;
     ro.progress = false;
     const auto run = generate::write_run(*c, ensight_dir, ro);
-    const auto case_file = ensight_dir / run.case_file;
+    auto case_file = ensight_dir / run.case_file;
     convert::ConvertOptions co;
     co.progress = false;
     const auto converted = convert::convert_ensight(case_file, store_path, co);
     std::fprintf(stderr, "run: %.1f MB of EnSight, store %.1f MB, converted in %.2f s\n",
                  static_cast<double>(folder_bytes(ensight_dir)) / 1e6,
                  static_cast<double>(folder_bytes(store_path)) / 1e6, converted.seconds);
+    return case_file;
+}
 
-    // The store's side.
+struct StoreSide {
+    Samples csv, vtp, count, traj, cli_vtp, cli_csv;
+    filters::PathlineSummary summary;
+    CountingSink counted;
+    store::Trajectories trajectories;
+    std::uintmax_t csv_bytes = 0;
+    std::uintmax_t vtp_bytes = 0;
+};
+
+// In process, the sinks and the trajectories alone, interleaved; the first round warms.
+void time_in_process(const Options& o, const fs::path& store_path, StoreSide& out) {
     const auto st = store::Store::open(store_path);
-    const auto S = static_cast<std::size_t>(steps);
+    const auto last = static_cast<std::size_t>(o.steps) - 1;
     filters::PathlineRequest request;
     request.all = true;
-    filters::PathlineSummary csv_summary;
-    CountingSink counted;
-    Samples t_csv;
-    Samples t_vtp;
-    Samples t_count;
-    Samples t_traj;
-    store::Trajectories trajectories;
-    for (int r = 0; r < reps + 1; ++r) {  // the first round warms
+    for (int r = 0; r < o.reps + 1; ++r) {
         Stopwatch watch;
         {
-            filters::CsvPathlineSink sink(csv);
-            csv_summary = filters::extract_pathlines(st, request, sink);
+            filters::CsvPathlineSink sink(o.dir / "pathlines.csv");
+            out.summary = filters::extract_pathlines(st, request, sink);
         }
         const auto a = watch.elapsed();
         watch = Stopwatch{};
         {
-            filters::VtpPathlineSink sink(vtp);
+            filters::VtpPathlineSink sink(o.dir / "pathlines.vtp");
             (void)filters::extract_pathlines(st, request, sink);
         }
         const auto v = watch.elapsed();
         watch = Stopwatch{};
-        counted = CountingSink{};
-        filters::extract_pathlines(st, request, counted);
+        out.counted = CountingSink{};
+        filters::extract_pathlines(st, request, out.counted);
         const auto b = watch.elapsed();
         watch = Stopwatch{};
-        const auto ids = st.particle_ids(0, S - 1);
-        trajectories = st.read_trajectories(ids, 0, S - 1, {});
+        out.trajectories = st.read_trajectories(st.particle_ids(0, last), 0, last, {});
         const auto d = watch.elapsed();
         if (r > 0) {
-            t_csv.add(a);
-            t_vtp.add(v);
-            t_count.add(b);
-            t_traj.add(d);
+            out.csv.add(a);
+            out.vtp.add(v);
+            out.count.add(b);
+            out.traj.add(d);
         }
     }
-    const auto csv_bytes = fs::file_size(csv);
-    const auto vtp_bytes = fs::file_size(vtp);
-    const fs::path cli_vtp = dir / "all.vtp";
-    const fs::path cli_csv = dir / "all.csv";
-    const Samples t_cli_vtp = time_cli(granary, store_path, cli_vtp, reps);
-    const Samples t_cli_csv = time_cli(granary, store_path, cli_csv, reps);
-    if (fs::file_size(cli_vtp) != vtp_bytes || fs::file_size(cli_csv) != csv_bytes) {
+    out.csv_bytes = fs::file_size(o.dir / "pathlines.csv");
+    out.vtp_bytes = fs::file_size(o.dir / "pathlines.vtp");
+}
+
+StoreSide time_store_side(const Options& o, const fs::path& store_path) {
+    StoreSide out;
+    time_in_process(o, store_path, out);
+    out.cli_vtp = time_cli(o.granary, store_path, o.dir / "all.vtp", o.reps);
+    out.cli_csv = time_cli(o.granary, store_path, o.dir / "all.csv", o.reps);
+    if (fs::file_size(o.dir / "all.vtp") != out.vtp_bytes ||
+        fs::file_size(o.dir / "all.csv") != out.csv_bytes) {
         throw std::runtime_error("the command's files differ in size from the sinks' in process");
     }
+    return out;
+}
 
-    // VTK's side.
-    Samples t_vtk;
-    Samples t_vtk_read;
-    VtkResult vtk;
-    for (int r = 0; r < vtk_reps; ++r) {
-        t_vtk_read.add(vtk_read_only(case_file));
-        vtk = vtk_pathlines(case_file, S);
-        t_vtk.add(vtk.times);
-    }
-    if (vtk_reps == 0) {  // the store's side alone (for profiling)
-        std::printf(
-            "extract_pathlines into CSV %.1f ms, counting %.1f ms, read_trajectories "
-            "%.1f ms\n",
-            median(t_csv.wall) * 1e3, median(t_count.wall) * 1e3, median(t_traj.wall) * 1e3);
-        return 0;
-    }
-    const auto vtk_lines = static_cast<std::size_t>(vtk.lines->GetNumberOfLines());
-    const auto vtk_points = static_cast<std::size_t>(vtk.lines->GetNumberOfPoints());
-    const auto mismatches = compare(vtk.lines, trajectories);
+struct VtkSide {
+    Samples pathlines, read;
+    VtkResult result;
+};
 
-    // What VTK makes of the particles' IDs.
-    {
-        vtkNew<vtkGenericEnSightReader> reader;
-        reader->SetCaseFileName(case_file.c_str());
-        reader->ReadAllVariablesOn();
-        reader->ParticleCoordinatesByIndexOn();
-        reader->Update();
-        auto* out = reader->GetOutput();
-        auto* pd = vtkPolyData::SafeDownCast(out->GetBlock(out->GetNumberOfBlocks() - 1));
-        std::string arrays;
-        for (int a = 0; a < pd->GetPointData()->GetNumberOfArrays(); ++a) {
-            arrays += std::string(arrays.empty() ? "" : ", ") + pd->GetPointData()->GetArrayName(a);
-        }
-        std::printf("VTK's particle block: %lld points, point arrays: %s; global IDs: %s\n",
-                    static_cast<long long>(pd->GetNumberOfPoints()), arrays.c_str(),
-                    pd->GetPointData()->GetGlobalIds() != nullptr ? "yes" : "none");
+VtkSide time_vtk_side(const fs::path& case_file, const Options& o) {
+    VtkSide out;
+    for (int r = 0; r < o.vtk_reps; ++r) {
+        out.read.add(vtk_read_only(case_file));
+        out.result = vtk_pathlines(case_file, static_cast<std::size_t>(o.steps));
+        out.pathlines.add(out.result.times);
     }
+    return out;
+}
 
-    const auto vtk_t = t_vtk.median_times();
-    std::printf(
-        "\n### Pathlines of every particle: ribbon-blender %lld particles x %d steps, "
-        "C binary\n\n",
-        static_cast<long long>(particle_count), steps);
+// What VTK makes of the particles' IDs.
+void print_vtk_particle_block(const fs::path& case_file) {
+    vtkNew<vtkGenericEnSightReader> reader;
+    reader->SetCaseFileName(case_file.c_str());
+    reader->ReadAllVariablesOn();
+    reader->ParticleCoordinatesByIndexOn();
+    reader->Update();
+    auto* out = reader->GetOutput();
+    auto* pd = vtkPolyData::SafeDownCast(out->GetBlock(out->GetNumberOfBlocks() - 1));
+    std::string arrays;
+    for (int a = 0; a < pd->GetPointData()->GetNumberOfArrays(); ++a) {
+        arrays += std::string(arrays.empty() ? "" : ", ") + pd->GetPointData()->GetArrayName(a);
+    }
+    std::printf("VTK's particle block: %lld points, point arrays: %s; global IDs: %s\n",
+                static_cast<long long>(pd->GetNumberOfPoints()), arrays.c_str(),
+                pd->GetPointData()->GetGlobalIds() != nullptr ? "yes" : "none");
+}
+
+void print_table(const Options& o, const StoreSide& s, const VtkSide& v) {
+    const auto vtk_t = v.pathlines.median_times();
     std::printf("| what | time | CPU time | lines | points | vs VTK |\n");
     std::printf("| --- | ---: | ---: | ---: | ---: | ---: |\n");
     auto row = [&](const char* what, Times t, std::size_t lines, std::size_t points) {
@@ -394,38 +398,76 @@ int run_benchmark(int argc, char** argv) {
                     fmt_seconds(t.wall).c_str(), fmt_seconds(t.cpu).c_str(), lines, points,
                     vtk_t.wall / t.wall);
     };
+    const auto lines = s.summary.lines;
+    const auto samples = s.summary.samples;
     row("`granary pathlines --all -o all.vtp`: fresh process, file committed",
-        t_cli_vtp.median_times(), csv_summary.lines, csv_summary.samples);
+        s.cli_vtp.median_times(), lines, samples);
     row("`granary pathlines --all -o all.csv`: fresh process, file committed",
-        t_cli_csv.median_times(), csv_summary.lines, csv_summary.samples);
-    row("store: extract_pathlines(all) into CsvPathlineSink", t_csv.median_times(),
-        csv_summary.lines, csv_summary.samples);
+        s.cli_csv.median_times(), lines, samples);
+    row("store: extract_pathlines(all) into CsvPathlineSink", s.csv.median_times(), lines, samples);
     row("store: extract_pathlines(all) into VtpPathlineSink (ParaView's file, flushed)",
-        t_vtp.median_times(), csv_summary.lines, csv_summary.samples);
-    row("store: extract_pathlines(all) into a sink that only counts", t_count.median_times(),
-        counted.lines, counted.points);
-    row("store: particle_ids + read_trajectories (all attributes) alone", t_traj.median_times(),
-        trajectories.ids.size(), trajectories.ids.size() * trajectories.steps);
+        s.vtp.median_times(), lines, samples);
+    row("store: extract_pathlines(all) into a sink that only counts", s.count.median_times(),
+        s.counted.lines, s.counted.points);
+    row("store: particle_ids + read_trajectories (all attributes) alone", s.traj.median_times(),
+        s.trajectories.ids.size(), s.trajectories.ids.size() * s.trajectories.steps);
     std::printf(
         "| VTK 9.1: vtkGenericEnSightReader + vtkTemporalPathLineFilter, %d time steps | "
-        "%s | %s | %zu | %zu | 1 |\n",
-        steps, fmt_seconds(vtk_t.wall).c_str(), fmt_seconds(vtk_t.cpu).c_str(), vtk_lines,
-        vtk_points);
-    const auto read_t = t_vtk_read.median_times();
-    std::printf("| VTK 9.1: the reader alone over the %d time steps | %s | %s | | | |\n", steps,
+        "%s | %s | %lld | %lld | 1 |\n",
+        o.steps, fmt_seconds(vtk_t.wall).c_str(), fmt_seconds(vtk_t.cpu).c_str(),
+        static_cast<long long>(v.result.lines->GetNumberOfLines()),
+        static_cast<long long>(v.result.lines->GetNumberOfPoints()));
+    const auto read_t = v.read.median_times();
+    std::printf("| VTK 9.1: the reader alone over the %d time steps | %s | %s | | | |\n", o.steps,
                 fmt_seconds(read_t.wall).c_str(), fmt_seconds(read_t.cpu).c_str());
+}
+
+void print_report(const Options& o, const StoreSide& s, const VtkSide& v) {
+    std::printf(
+        "\n### Pathlines of every particle: ribbon-blender %lld particles x %d steps, "
+        "C binary\n\n",
+        static_cast<long long>(o.particles), o.steps);
+    print_table(o, s, v);
+    const double vtk = v.pathlines.median_times().wall;
+    const double cli_vtp = s.cli_vtp.median_times().wall;
+    const double cli_csv = s.cli_csv.median_times().wall;
     std::printf(
         "\nThe command: %.0fx faster than VTK into .vtp, %.0fx into .csv; CSV takes %.2fx the "
         "time of VTP.\n",
-        vtk_t.wall / t_cli_vtp.median_times().wall, vtk_t.wall / t_cli_csv.median_times().wall,
-        t_cli_csv.median_times().wall / t_cli_vtp.median_times().wall);
+        vtk / cli_vtp, vtk / cli_csv, cli_csv / cli_vtp);
     std::printf(
         "\nVTP: %.1f MB, CSV: %.1f MB. VTK trails that differ from the store's trajectory of the "
         "same particle: %zu points/lines. Medians of %d (store, command) and %d (VTK) runs.\n",
-        static_cast<double>(vtp_bytes) / 1e6, static_cast<double>(csv_bytes) / 1e6, mismatches,
-        reps, vtk_reps);
-    if (!keep) {
-        fs::remove_all(dir);
+        static_cast<double>(s.vtp_bytes) / 1e6, static_cast<double>(s.csv_bytes) / 1e6,
+        compare(v.result.lines, s.trajectories), o.reps, o.vtk_reps);
+}
+
+int run_benchmark(int argc, char** argv) {
+    const auto options = parse_options(argc, argv);
+    if (!options) {
+        return 2;
+    }
+    const Options& o = *options;
+    mallopt(M_MMAP_THRESHOLD, 1 << 30);
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
+    const auto total_start = Clock::now();
+    std::printf("pathlines_vtk_bench: load average %.2f at the start\n", load_average());
+    const auto store_path = o.dir / "ribbon.granary";
+    const auto case_file = make_run(o, store_path);
+    const StoreSide store_side = time_store_side(o, store_path);
+    const VtkSide vtk_side = time_vtk_side(case_file, o);
+    if (o.vtk_reps == 0) {  // the store's side alone (for profiling)
+        std::printf(
+            "extract_pathlines into CSV %.1f ms, counting %.1f ms, read_trajectories "
+            "%.1f ms\n",
+            median(store_side.csv.wall) * 1e3, median(store_side.count.wall) * 1e3,
+            median(store_side.traj.wall) * 1e3);
+        return 0;
+    }
+    print_vtk_particle_block(case_file);
+    print_report(o, store_side, vtk_side);
+    if (!o.keep) {
+        fs::remove_all(o.dir);
     }
     std::printf("\npathlines_vtk_bench: %.0f s in all, load average %.2f at the end\n",
                 seconds_since(total_start), load_average());

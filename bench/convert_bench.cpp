@@ -109,11 +109,11 @@ void speed_table(const Options& o) {
     const auto input = folder_bytes(o.case_file.parent_path());
     const auto fast = o.dir / "default.granary";
     const auto small = o.dir / "compact.granary";
-    const auto t = interleaved({[&] { return read_only(o.case_file); },
-                                [&] { return vtk_read(o.case_file); },
-                                [&] { return convert_cli(o, o.case_file, fast, {}); },
-                                [&] { return convert_cli(o, o.case_file, small, {"--compact"}); }},
-                               o.reps);
+    const auto t =
+        interleaved({[&] { return read_only(o.case_file); }, [&] { return vtk_read(o.case_file); },
+                     [&] { return convert_cli(o, o.case_file, fast, {}); },
+                     [&] { return convert_cli(o, o.case_file, small, {"--compact"}); }},
+                    o.reps);
     const char* names[] = {"read only (EnsightRun::open + load_into of every step)",
                            "VTK 9.1 vtkGenericEnSightReader, every step and variable",
                            "granary convert (defaults), fresh process",

@@ -172,7 +172,9 @@ class ContentPool {
 class ChunkSink {
   public:
     ChunkSink(const store::StoreWriter& writer, std::size_t last_step)
-        : writer_(writer), per_chunk_(writer.manifest().steps_per_chunk), last_step_(last_step),
+        : writer_(writer),
+          per_chunk_(writer.manifest().steps_per_chunk),
+          last_step_(last_step),
           next_chunk_(writer.next_chunk()) {}
 
     void add(StepToken& t) {
@@ -265,8 +267,8 @@ store::StoreWriter open_writer(const std::filesystem::path& case_file,
                                const std::filesystem::path& store_path, const EnsightRun& run,
                                const Plan& plan, const ConvertOptions& o) {
     if (!o.append) {
-        store::StoreWriter writer(store_path, new_header(case_file, run, plan), o.store,
-                                  o.replace, o.when_locked);
+        store::StoreWriter writer(store_path, new_header(case_file, run, plan), o.store, o.replace,
+                                  o.when_locked);
         predict_positions(writer);
         return writer;
     }

@@ -32,12 +32,10 @@ std::uint32_t spread_bits(std::uint32_t v) {
 using Box = std::array<float, 6>;  // lo x y z, hi x y z
 
 Box finite_box(std::span<const float> xyz, std::size_t stride, std::size_t n) {
-    const Box empty = {std::numeric_limits<float>::infinity(),
-                       std::numeric_limits<float>::infinity(),
-                       std::numeric_limits<float>::infinity(),
-                       -std::numeric_limits<float>::infinity(),
-                       -std::numeric_limits<float>::infinity(),
-                       -std::numeric_limits<float>::infinity()};
+    const Box empty = {
+        std::numeric_limits<float>::infinity(),  std::numeric_limits<float>::infinity(),
+        std::numeric_limits<float>::infinity(),  -std::numeric_limits<float>::infinity(),
+        -std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity()};
     return tbb::parallel_reduce(
         tbb::blocked_range<std::size_t>(0, n), empty,
         [&](const tbb::blocked_range<std::size_t>& r, Box b) {

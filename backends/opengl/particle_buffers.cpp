@@ -29,8 +29,8 @@ GpuParticleBatch upload_particles(const ParticleBatch& batch, std::size_t chunk_
     }
     out.radius_scale = largest > 0.0f ? largest : 1.0f;
     static_assert(sizeof(glm::vec4) == 4 * sizeof(float));
-    out.source = morton_order(
-        std::span(reinterpret_cast<const float*>(batch.spheres.data()), 4 * n), 4);
+    out.source =
+        morton_order(std::span(reinterpret_cast<const float*>(batch.spheres.data()), 4 * n), 4);
     const auto& source = out.source;
     out.opacity_mode = batch.opacity.scalar.empty() ? 0 : 1;
     out.opacity = batch.opacity.opacity;

@@ -3,9 +3,9 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <utility>
 #include <cstring>
 #include <set>
+#include <utility>
 
 #include "core/error.h"
 #include "formats/ensight/ascii_input.h"

@@ -271,8 +271,8 @@ void decode_runs(std::span<const std::byte> stored, std::span<std::byte> out, st
 
 [[noreturn]] void throw_undecodable(Codec codec) {
     if (is_predicted(codec)) {
-        throw ValueError(fmt::format("a '{}' block decodes only with the step before it",
-                                     codec_name(codec)));
+        throw ValueError(
+            fmt::format("a '{}' block decodes only with the step before it", codec_name(codec)));
     }
     throw ValueError(fmt::format("unknown codec {}", static_cast<int>(codec)));
 }

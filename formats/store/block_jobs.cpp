@@ -62,8 +62,8 @@ EncodedBlock encode_job(const BlockJob& j, int level) {
     if (j.predicted_codec == Codec::predicted_zstd) {
         return smallest_predicted(j, level);
     }
-    if (auto b = encode_predicted(floats_of(j), j.components, *j.prediction, j.predicted_codec,
-                                  level)) {
+    if (auto b =
+            encode_predicted(floats_of(j), j.components, *j.prediction, j.predicted_codec, level)) {
         return std::move(*b);
     }
     // Values the step before does not predict (velocities in collisional flow) have no runs or

@@ -125,10 +125,10 @@ struct StepTail {
     std::size_t rows = 0;
     std::size_t particles = 0;
     std::size_t written_bricks = 0;
-    std::vector<std::uint8_t> presence;          // per row known, when some are absent
+    std::vector<std::uint8_t> presence;         // per row known, when some are absent
     std::vector<std::vector<float>> last_rows;  // per attribute: rows after the written bricks
-    StepIndex index;                             // of the written bricks
-    std::vector<double> quanta;                  // per brick: positions' quantum (lossy stores)
+    StepIndex index;                            // of the written bricks
+    std::vector<double> quanta;                 // per brick: positions' quantum (lossy stores)
 };
 
 // Parts: coordinates and variables every step, elements where the topology changes.
@@ -203,8 +203,8 @@ struct ChunkBuilder::State {
 
     [[nodiscard]] std::size_t brick_rows() const { return layout.brick_rows; }
     void scatter(const ParticleStep& p, const std::vector<std::uint32_t>& row_of);
-    [[nodiscard]] BrickValues brick(const std::vector<std::vector<float>>& columns,
-                                    std::size_t b, std::size_t rows);
+    [[nodiscard]] BrickValues brick(const std::vector<std::vector<float>>& columns, std::size_t b,
+                                    std::size_t rows);
     [[nodiscard]] std::optional<Prediction> prediction(std::size_t a, const BrickValues& now_values,
                                                        const BrickValues* before_values,
                                                        double dt) const;
@@ -373,8 +373,9 @@ void ChunkBuilder::add(const StepContent& content, bool topology_here) {
 
 // The bricks of step s that add() left: the last, partly filled brick of the rows then known
 // and those of rows that appeared later, all sized as the chunk's final rows make them.
-void ChunkBuilder::State::finish_step(std::size_t s, std::vector<BrickValues>& previous,
-                                      std::vector<std::vector<std::vector<float>>>& previous_store) {
+void ChunkBuilder::State::finish_step(
+    std::size_t s, std::vector<BrickValues>& previous,
+    std::vector<std::vector<std::vector<float>>>& previous_store) {
     const auto& tail = tails[s];
     const std::size_t R = row_map.rows();
     const std::size_t B = brick_rows();
@@ -400,8 +401,8 @@ void ChunkBuilder::State::finish_step(std::size_t s, std::vector<BrickValues>& p
             present[r] = row < tail.rows && (tail.presence.empty() || tail.presence[row] != 0);
         }
         index.add(stats_of(values[b], present.data(), n, layout), out.min, out.max);
-        column_jobs(static_cast<std::uint32_t>(s), b, values[b], s > 0 ? &previous[b] : nullptr,
-                    dt, b < tail.quanta.size() ? tail.quanta[b] : 0.0);
+        column_jobs(static_cast<std::uint32_t>(s), b, values[b], s > 0 ? &previous[b] : nullptr, dt,
+                    b < tail.quanta.size() ? tail.quanta[b] : 0.0);
     }
     const auto step = static_cast<std::uint32_t>(s);
     std::vector<std::uint8_t> presence_all;
@@ -445,17 +446,26 @@ void ChunkBuilder::State::id_index() {
     for (std::size_t first = 0, b = 0; first < row_map.rows(); first += B, ++b) {
         fences.push_back(sorted.ids[first]);
         const auto idx = static_cast<std::uint32_t>(b);
-        jobs.push_back({{BlockKind::sorted_ids, 0, idx, ""}, ValueType::uint64, 1,
-                        bytes_of(sorted.ids, first, B), id_codec});
-        jobs.push_back({{BlockKind::sorted_rows, 0, idx, ""}, ValueType::uint32, 1,
-                        bytes_of(sorted.rows, first, B), row_codec});
+        jobs.push_back({{BlockKind::sorted_ids, 0, idx, ""},
+                        ValueType::uint64,
+                        1,
+                        bytes_of(sorted.ids, first, B),
+                        id_codec});
+        jobs.push_back({{BlockKind::sorted_rows, 0, idx, ""},
+                        ValueType::uint32,
+                        1,
+                        bytes_of(sorted.rows, first, B),
+                        row_codec});
         // The IDs in row order: a step load takes them as they are instead of inverting the
         // sorted index.
-        jobs.push_back({{BlockKind::row_ids, 0, idx, ""}, ValueType::uint64, 1,
-                        bytes_of(row_ids, first, B), id_codec});
+        jobs.push_back({{BlockKind::row_ids, 0, idx, ""},
+                        ValueType::uint64,
+                        1,
+                        bytes_of(row_ids, first, B),
+                        id_codec});
     }
-    jobs.push_back(plain_job({BlockKind::id_fences, 0, 0, ""}, ValueType::uint64, 1, fences,
-                             Codec::raw));
+    jobs.push_back(
+        plain_job({BlockKind::id_fences, 0, 0, ""}, ValueType::uint64, 1, fences, Codec::raw));
     encode_and_write(jobs, writer, layout.zstd_level);
     if (!sorted.ids.empty()) {
         out.id_min = sorted.ids.front();

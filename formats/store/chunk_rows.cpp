@@ -112,8 +112,8 @@ void ChunkRowMap::add_rows(std::span<const std::uint64_t> ids, std::span<const f
         }
     }
     if (row_ids_.size() + fresh.size() >= kNoRow) {
-        throw ValueError(fmt::format("{} particles in one chunk is too many",
-                                     row_ids_.size() + fresh.size()));
+        throw ValueError(
+            fmt::format("{} particles in one chunk is too many", row_ids_.size() + fresh.size()));
     }
     morton_order_of(fresh, xyz);
     row_ids_.reserve(row_ids_.size() + fresh.size());
@@ -146,10 +146,8 @@ std::vector<std::uint32_t> ChunkRowMap::add_step(std::span<const std::uint64_t> 
     tbb::parallel_for(std::size_t{0}, ids.size(), [&](std::size_t i) {
         const auto row = find(ids[i]);
         rows[i] = row;
-        if (row != kNoRow &&
-            std::atomic_ref<std::uint32_t>(stamp_[row]).exchange(stamp,
-                                                                  std::memory_order_relaxed) ==
-                stamp) {
+        if (row != kNoRow && std::atomic_ref<std::uint32_t>(stamp_[row])
+                                     .exchange(stamp, std::memory_order_relaxed) == stamp) {
             twice.store(i, std::memory_order_relaxed);
         }
     });

@@ -7,8 +7,8 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
-#include <limits>
 #include <cstring>
+#include <limits>
 #include <optional>
 
 #include "core/error.h"
@@ -118,9 +118,8 @@ std::size_t groups_of(std::size_t values, std::size_t components) {
 // Layout after the header: a width byte per group (plane by plane), then each group's words.
 // The widths come first and give the size, so a block that would not be worth it (velocities
 // that change as much as they are large) is not packed at all.
-std::optional<std::vector<std::byte>> pack(std::span<const std::uint32_t> z,
-                                           std::size_t components, std::size_t header_bytes,
-                                           std::size_t limit) {
+std::optional<std::vector<std::byte>> pack(std::span<const std::uint32_t> z, std::size_t components,
+                                           std::size_t header_bytes, std::size_t limit) {
     const std::size_t groups = groups_of(z.size(), components);
     std::vector<std::uint8_t> widths(groups * components);
     std::size_t words = 0;
@@ -210,8 +209,8 @@ void check_prediction(const Prediction& p, std::size_t values) {
                        (p.predictor == Predictor::previous ||
                         (p.velocity_before.size() == values && p.velocity_now.size() == values));
     if (!sized) {
-        throw ValueError(fmt::format("a prediction for {} values is given {}", values,
-                                     p.previous.size()));
+        throw ValueError(
+            fmt::format("a prediction for {} values is given {}", values, p.previous.size()));
     }
 }
 
@@ -288,9 +287,10 @@ double quantum_for(std::span<const float> values, double precision) {
     float largest = 0.0f;
     for (const float v : values) {
         if (!std::isfinite(v)) {
-            throw ValueError(fmt::format("a position is {}: --position-precision needs finite "
-                                         "positions",
-                                         v));
+            throw ValueError(
+                fmt::format("a position is {}: --position-precision needs finite "
+                            "positions",
+                            v));
         }
         largest = std::max(largest, std::abs(v));
     }
@@ -298,9 +298,10 @@ double quantum_for(std::span<const float> values, double precision) {
     const double quantum = 2.0 * precision - 2.0 * ulp;
     // The multiples must also be told apart once stored as floats: two float steps at least.
     if (quantum < 2.0 * ulp) {
-        throw ValueError(fmt::format("--position-precision {} is finer than float32 holds at "
-                                     "|x| = {} (one float step there is {})",
-                                     precision, largest, ulp));
+        throw ValueError(
+            fmt::format("--position-precision {} is finer than float32 holds at "
+                        "|x| = {} (one float step there is {})",
+                        precision, largest, ulp));
     }
     return quantum;
 }
@@ -349,9 +350,8 @@ void decode_quantized(std::span<const std::byte> stored, std::size_t components,
 
 }  // namespace
 
-std::optional<EncodedBlock> encode_quantized(std::span<const float> values,
-                                             std::size_t components, const Prediction& prediction,
-                                             double quantum) {
+std::optional<EncodedBlock> encode_quantized(std::span<const float> values, std::size_t components,
+                                             const Prediction& prediction, double quantum) {
     if (components == 0 || values.size() % components != 0 || !(quantum > 0.0)) {
         throw ValueError(fmt::format("{} values are not tuples of {} with a positive quantum",
                                      values.size(), components));

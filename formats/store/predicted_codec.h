@@ -77,9 +77,9 @@ void quantize(std::span<float> values, double quantum);
 /// Parses and checks a predicted block's header (ValueError when malformed).
 [[nodiscard]] PredictedHeader predicted_header(std::span<const std::byte> stored);
 
-/// Decodes a predicted or quantized block into `out` (the block's raw size in floats). `prediction` must be
-/// what the header names (the spans as long as `out`). Throws ValueError when the bytes do not
-/// decode to exactly that size.
+/// Decodes a predicted or quantized block into `out` (the block's raw size in floats). `prediction`
+/// must be what the header names (the spans as long as `out`). Throws ValueError when the bytes do
+/// not decode to exactly that size.
 void decode_predicted(Codec codec, std::span<const std::byte> stored, std::size_t components,
                       const Prediction& prediction, std::span<float> out);
 

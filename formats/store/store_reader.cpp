@@ -262,8 +262,9 @@ void Store::read_column(ColumnCache& cache, std::size_t attribute, std::uint32_t
                         std::span<const std::uint32_t> rows) const {
     const auto& c = *cache.reader;
     if (!cache.predicted) {
-        const auto& e = entry(c, {BlockKind::column, step, brick, manifest_.attributes[attribute].name},
-                              manifest_.chunks[cache.chunk].first_step + step);
+        const auto& e =
+            entry(c, {BlockKind::column, step, brick, manifest_.attributes[attribute].name},
+                  manifest_.chunks[cache.chunk].first_step + step);
         if (e.raw_size != out.size_bytes()) {
             throw FormatError(c.path().string(), std::nullopt, e.offset,
                               fmt::format("column '{}' brick {}: {} bytes, expected {}",
@@ -278,18 +279,18 @@ void Store::read_column(ColumnCache& cache, std::size_t attribute, std::uint32_t
         return;
     }
     if (brick >= cache.bricks.size()) {
-        throw FormatError(c.path().string(), std::nullopt, std::nullopt,
-                          fmt::format("brick {} of a chunk of {} bricks", brick,
-                                      cache.bricks.size()));
+        throw FormatError(
+            c.path().string(), std::nullopt, std::nullopt,
+            fmt::format("brick {} of a chunk of {} bricks", brick, cache.bricks.size()));
     }
     auto& b = *cache.bricks[brick];
     std::lock_guard lock(b.mutex);
     const auto values = b.columns.at(attribute, step);
     if (values.size() != out.size()) {
-        throw FormatError(c.path().string(), std::nullopt, std::nullopt,
-                          fmt::format("column '{}' brick {}: {} values, expected {}",
-                                      manifest_.attributes[attribute].name, brick, values.size(),
-                                      out.size()));
+        throw FormatError(
+            c.path().string(), std::nullopt, std::nullopt,
+            fmt::format("column '{}' brick {}: {} values, expected {}",
+                        manifest_.attributes[attribute].name, brick, values.size(), out.size()));
     }
     std::copy(values.begin(), values.end(), out.begin());
 }
@@ -662,12 +663,12 @@ Trajectories Store::read_trajectories(std::span<const std::uint64_t> ids, std::s
                         }
                         for (std::size_t step = s0; step <= s1; ++step) {
                             // Only the wanted rows (compressed blocks: up to the last one).
-                            read_column(*cache, attribute_index[a],
-                                        static_cast<std::uint32_t>(step - ci.first_step),
-                                        static_cast<std::uint32_t>(b),
-                                        std::span<float>(buffer.data() + (step - s0) * per_step,
-                                                         per_step),
-                                        local_rows);
+                            read_column(
+                                *cache, attribute_index[a],
+                                static_cast<std::uint32_t>(step - ci.first_step),
+                                static_cast<std::uint32_t>(b),
+                                std::span<float>(buffer.data() + (step - s0) * per_step, per_step),
+                                local_rows);
                         }
                         float* out = a == 0 ? t.position.data() : t.attributes[a - 1].data();
                         for (std::size_t w = begin; w < end; ++w) {

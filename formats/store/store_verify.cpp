@@ -235,9 +235,10 @@ class ChunkCheck {
                     (void)columns.at(a, s);
                 } catch (const Error& err) {
                     failure[at->second] = failure_text(err);
-                    broken = fmt::format("cannot be decoded: it is predicted from step {}'s "
-                                         "block, which cannot",
-                                         s);
+                    broken = fmt::format(
+                        "cannot be decoded: it is predicted from step {}'s "
+                        "block, which cannot",
+                        s);
                 }
             }
         }

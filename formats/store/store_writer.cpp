@@ -154,9 +154,10 @@ void StoreWriter::predict_positions_from(const std::string& attribute) {
             return;
         }
     }
-    throw ValueError(fmt::format("the store has no 3-component attribute '{}' to predict "
-                                 "positions with",
-                                 attribute));
+    throw ValueError(
+        fmt::format("the store has no 3-component attribute '{}' to predict "
+                    "positions with",
+                    attribute));
 }
 
 void StoreWriter::commit(BuiltChunk chunk) {

@@ -11,8 +11,8 @@
 #include <glm/vec4.hpp>
 
 #include <algorithm>
-#include <limits>
 #include <cstdint>
+#include <limits>
 #include <numeric>
 #include <random>
 #include <vector>

@@ -198,8 +198,7 @@ TEST(StoreCorruption, AFlippedColumnByteNamesChunkStepAndColumnAndSparesEveryOth
     const auto& p = by_block["column 'velocity' brick 1"];
     EXPECT_THAT(p.reason, HasSubstr("checksum"));
     EXPECT_THAT(p.reason, HasSubstr(fmt::format("byte {}", block_offset)));
-    EXPECT_THAT(by_block["column 'position' brick 1"].reason,
-                HasSubstr("column block 'velocity'"));
+    EXPECT_THAT(by_block["column 'position' brick 1"].reason, HasSubstr("column block 'velocity'"));
     EXPECT_EQ(report.steps_intact, static_cast<std::size_t>(kSteps - 1));
 }
 

@@ -3,14 +3,14 @@
 // Chunks built step by step: particles that appear later in a chunk, across brick boundaries,
 // read back bit for bit by ID, in any order of steps, and damage spoils only the steps
 // predicted from it.
-#include <gmock/gmock.h>
 #include <fmt/format.h>
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <bit>
 #include <cmath>
-#include <map>
 #include <fstream>
+#include <map>
 #include <random>
 
 #include "core/error.h"
@@ -110,10 +110,9 @@ TEST(PredictedCodec, DamagedBlocksAreRefused) {
     auto other = bytes;
     other[0] = std::byte{7};  // an unknown predictor
     EXPECT_THROW(decode_predicted(Codec::predicted_pack, other, 3, p, out), ValueError);
-    EXPECT_THROW(decode_predicted(Codec::predicted_pack, bytes, 3,
-                                  Prediction{Predictor::trapezoid, previous, previous, previous,
-                                             0, 1.0f},
-                                  out),
+    EXPECT_THROW(decode_predicted(
+                     Codec::predicted_pack, bytes, 3,
+                     Prediction{Predictor::trapezoid, previous, previous, previous, 0, 1.0f}, out),
                  ValueError);
 }
 
@@ -143,8 +142,7 @@ std::vector<StepContent> run_with_newcomers(std::size_t steps) {
             c.particles.ids.push_back(id);
             c.particles.position.insert(c.particles.position.end(),
                                         {0.001f * f + t, 0.5f + 0.2f * t, u(rng) * 1e-6f});
-            c.particles.attributes[0].insert(c.particles.attributes[0].end(),
-                                             {1.0f, 0.2f, u(rng)});
+            c.particles.attributes[0].insert(c.particles.attributes[0].end(), {1.0f, 0.2f, u(rng)});
             c.particles.attributes[1].push_back(f < 1000 ? 0.001f : 0.002f);
         }
         run.push_back(std::move(c));
@@ -269,10 +267,10 @@ TEST(ChunkBuilder, AStepListingAnIdTwiceIsRefusedNamingIt) {
     const auto dir = granary::testing::scratch_path("predicted-twice");
     auto run = run_with_newcomers(3);
     run[2].particles.ids[5] = run[2].particles.ids[9];
-    EXPECT_THAT(
-        [&] { (void)write_store(dir, run, Codec::predicted_pack); },
-        ::testing::ThrowsMessage<ValueError>(HasSubstr(fmt::format(
-            "step 2 of the chunk (t = 0.02) lists particle ID {} twice", run[2].particles.ids[9]))));
+    EXPECT_THAT([&] { (void)write_store(dir, run, Codec::predicted_pack); },
+                ::testing::ThrowsMessage<ValueError>(HasSubstr(
+                    fmt::format("step 2 of the chunk (t = 0.02) lists particle ID {} twice",
+                                run[2].particles.ids[9]))));
 }
 
 TEST(ChunkBuilder, DamageSpoilsOnlyTheLaterStepsOfItsChunkAndBrick) {

@@ -87,7 +87,8 @@ TEST(BlockCodec, LongRunsOfEqualTuplesTakeTheRunsCodecAndDamagedRunsAreRefused) 
     ASSERT_EQ(encoded.codec, Codec::runs);
     EXPECT_EQ(encoded.bytes.size(), 3u * (4 + 12));  // zeros, 0.5, zeros
     std::vector<float> out(spin.size());
-    decode_block(encoded.codec, encoded.stored(), std::as_writable_bytes(std::span<float>(out)), 4, 3);
+    decode_block(encoded.codec, encoded.stored(), std::as_writable_bytes(std::span<float>(out)), 4,
+                 3);
     EXPECT_EQ(std::memcmp(out.data(), spin.data(), spin.size() * 4), 0);
     // Counts that overrun the block, or stop short of it, never decode.
     auto bad = encoded.bytes;

@@ -22,6 +22,7 @@ target_link_libraries(pathlines_vtk_bench PRIVATE granary_converters granary_sto
     granary_pathlines granary_generate VTK::CommonCore VTK::CommonDataModel
     VTK::CommonExecutionModel VTK::FiltersGeneral VTK::IOEnSight)
 vtk_module_autoinit(TARGETS pathlines_vtk_bench MODULES ${VTK_LIBRARIES})
+add_dependencies(pathlines_vtk_bench granary)  # it times the CLI too
 granary_target_warnings(pathlines_vtk_bench)
 
 if(TARGET granary_embree)

@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "core/error.h"
+#include "core/huge_pages.h"
 #include "formats/store/brick_columns.h"
 #include "formats/store/chunk_builder.h"
 #include "formats/store/track_frames.h"
@@ -535,11 +536,12 @@ Trajectories Store::read_trajectories(std::span<const std::uint64_t> ids, std::s
         attribute_index.push_back(static_cast<std::size_t>(column - manifest_.attributes.data()));
     }
     const std::size_t P = t.ids.size();
-    t.present.assign(P * t.steps, 0);
-    t.position.assign(P * t.steps * 3, 0.0f);
+    assign_large(t.present, P * t.steps, std::uint8_t{0});
+    assign_large(t.position, P * t.steps * 3, 0.0f);
     t.attributes.resize(t.attribute_names.size());
     for (std::size_t a = 0; a < t.attributes.size(); ++a) {
-        t.attributes[a].assign(P * t.steps * static_cast<std::size_t>(t.components[a]), 0.0f);
+        assign_large(t.attributes[a], P * t.steps * static_cast<std::size_t>(t.components[a]),
+                     0.0f);
     }
     const std::size_t B = manifest_.brick_rows;
     tbb::enumerable_thread_specific<std::vector<float>> scratch;  // decoded blocks, reused

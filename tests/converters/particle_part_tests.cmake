@@ -10,3 +10,9 @@ granary_add_test(vtk_particle_part_test LABELS unit
 target_compile_definitions(vtk_particle_part_test PRIVATE
     GRANARY_VTK_WRITER_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/converters/write_vtk_ensight.py"
     GRANARY_REAL_RUNS_DIR="${PROJECT_SOURCE_DIR}/../shared/real-runs")
+# A random walk written by an independent numpy script (bench/random_walk_ensight.py), checked
+# against VTK's reader and converted in every coding of the store (issue 14).
+granary_add_test(random_walk_test LABELS vtk
+    SOURCES converters/random_walk_test.cpp
+    LIBS granary_converters granary_store granary_formats granary_test_support)
+target_compile_definitions(random_walk_test PRIVATE GRANARY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

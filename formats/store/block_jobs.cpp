@@ -1,6 +1,6 @@
 #include "formats/store/block_jobs.h"
 
-#include <tbb/parallel_for.h>
+#include <tbb/parallel_pipeline.h>
 
 namespace granary::store {
 namespace {
@@ -75,11 +75,29 @@ EncodedBlock encode_job(const BlockJob& j, int level) {
 }  // namespace
 
 void encode_and_write(std::vector<BlockJob>& jobs, ChunkWriter& writer, int zstd_level) {
-    tbb::parallel_for(std::size_t{0}, jobs.size(),
-                      [&](std::size_t i) { jobs[i].encoded = encode_job(jobs[i], zstd_level); });
-    for (auto& j : jobs) {
-        writer.add(std::move(j.key), j.type, j.components, j.raw.size(), j.encoded);
-    }
+    // Blocks are appended (written and hashed) in order while later ones are still being
+    // encoded: the writes overlap the encoding instead of following it.
+    constexpr std::size_t kInFlight = 32;
+    std::size_t next = 0;
+    tbb::parallel_pipeline(
+        kInFlight,
+        tbb::make_filter<void, BlockJob*>(tbb::filter_mode::serial_in_order,
+                                          [&](tbb::flow_control& fc) -> BlockJob* {
+                                              if (next == jobs.size()) {
+                                                  fc.stop();
+                                                  return nullptr;
+                                              }
+                                              return &jobs[next++];
+                                          }) &
+            tbb::make_filter<BlockJob*, BlockJob*>(tbb::filter_mode::parallel,
+                                                   [&](BlockJob* j) {
+                                                       j->encoded = encode_job(*j, zstd_level);
+                                                       return j;
+                                                   }) &
+            tbb::make_filter<BlockJob*, void>(tbb::filter_mode::serial_in_order, [&](BlockJob* j) {
+                writer.add(std::move(j->key), j->type, j->components, j->raw.size(), j->encoded);
+                j->encoded = {};  // the encoded bytes are written: free them now
+            }));
     jobs.clear();
 }
 

@@ -63,25 +63,44 @@ struct BrickStats {
     std::vector<float> hi;
 };
 
+// The range of component j of `nc` over the rows present (all when `presence` is null): two
+// loops, so that the common case of every row present vectorises.
+void range_of(const float* v, std::size_t nc, std::size_t j, std::size_t rows,
+              const std::uint8_t* presence, float& lo, float& hi) {
+    float l = lo;
+    float h = hi;
+    if (presence == nullptr) {
+        for (std::size_t r = 0; r < rows; ++r) {
+            const float x = v[r * nc + j];
+            l = x < l ? x : l;  // a NaN compares false: left out
+            h = x > h ? x : h;
+        }
+    } else {
+        for (std::size_t r = 0; r < rows; ++r) {
+            const float x = presence[r] != 0 ? v[r * nc + j] : l;
+            l = x < l ? x : l;
+            h = presence[r] != 0 && x > h ? x : h;
+        }
+    }
+    lo = l;
+    hi = h;
+}
+
 BrickStats stats_of(const BrickValues& v, const std::uint8_t* presence, std::size_t rows,
                     const ChunkLayout& layout) {
     BrickStats st;
     const std::size_t C = total_components(layout);
     st.lo.assign(C, std::numeric_limits<float>::infinity());
     st.hi.assign(C, -std::numeric_limits<float>::infinity());
-    for (std::size_t r = 0; r < rows; ++r) {
-        if (presence != nullptr && presence[r] == 0) {
-            continue;
-        }
-        ++st.count;
-        std::size_t k = 0;
-        for (std::size_t a = 0; a < v.size(); ++a) {
-            const std::size_t nc = components_of(layout, a);
-            for (std::size_t j = 0; j < nc; ++j, ++k) {
-                const float x = v[a][r * nc + j];
-                st.lo[k] = x < st.lo[k] ? x : st.lo[k];  // a NaN compares false: left out
-                st.hi[k] = x > st.hi[k] ? x : st.hi[k];
-            }
+    st.count = presence == nullptr
+                   ? static_cast<std::uint32_t>(rows)
+                   : static_cast<std::uint32_t>(std::count_if(
+                         presence, presence + rows, [](std::uint8_t p) { return p != 0; }));
+    std::size_t k = 0;
+    for (std::size_t a = 0; a < v.size(); ++a) {
+        const std::size_t nc = components_of(layout, a);
+        for (std::size_t j = 0; j < nc; ++j, ++k) {
+            range_of(v[a].data(), nc, j, rows, presence, st.lo[k], st.hi[k]);
         }
     }
     return st;
@@ -195,6 +214,7 @@ struct ChunkBuilder::State {
     std::vector<std::vector<float>> now;     // per attribute: this step's values by row
     std::vector<std::vector<float>> before;  // the step before's
     std::vector<std::uint8_t> presence;
+    std::vector<std::uint32_t> step_rows;   // this step's particles' rows (reused)
     std::deque<std::vector<float>> padded;  // prediction inputs made for the jobs in flight
     std::vector<StepTail> tails;
     BuiltChunk out;
@@ -331,8 +351,8 @@ void ChunkBuilder::add(const StepContent& content, bool topology_here) {
     const std::size_t s = st.tails.size();
     check_step(content, st.layout, s);
     const auto& p = content.particles;
-    auto row_of = st.row_map.add_step(p.ids, p.position, p.time);
-    st.scatter(p, row_of);
+    st.row_map.add_step(p.ids, p.position, p.time, st.step_rows);
+    st.scatter(p, st.step_rows);
     const std::size_t R = st.row_map.rows();
     const std::size_t B = st.brick_rows();
     StepTail tail{p.time, R, p.count(), R / B, st.presence, {}, {}, st.quantize_positions()};
@@ -367,7 +387,7 @@ void ChunkBuilder::add(const StepContent& content, bool topology_here) {
     st.tails.push_back(std::move(tail));
     if (st.layout.tracks) {
         st.kept.push_back(content);
-        st.kept_rows.push_back(std::move(row_of));
+        st.kept_rows.push_back(st.step_rows);
     }
 }
 

@@ -117,8 +117,7 @@ void ChunkRowMap::add_rows(std::span<const std::uint64_t> ids, std::span<const f
     }
     morton_order_of(fresh, xyz);
     row_ids_.reserve(row_ids_.size() + fresh.size());
-    stamp_.reserve(stamp_.size() + fresh.size());
-    const auto stamp = static_cast<std::uint32_t>(steps_);
+    claim_.reserve(claim_.size() + fresh.size());
     for (const auto i : fresh) {
         if (find(ids[i]) != kNoRow) {  // given a row a moment ago: listed twice in this step
             duplicate(steps_ - 1, time, ids[i]);
@@ -130,24 +129,30 @@ void ChunkRowMap::add_rows(std::span<const std::uint64_t> ids, std::span<const f
             sparse_.emplace(ids[i], row);
         }
         row_ids_.push_back(ids[i]);
-        stamp_.push_back(stamp);
+        claim_.push_back(i);
         rows[i] = row;
     }
 }
 
-std::vector<std::uint32_t> ChunkRowMap::add_step(std::span<const std::uint64_t> ids,
-                                                 std::span<const float> xyz, double time) {
+void ChunkRowMap::add_step(std::span<const std::uint64_t> ids, std::span<const float> xyz,
+                           double time, std::vector<std::uint32_t>& rows) {
     ++steps_;
     reserve_range(ids);
-    std::vector<std::uint32_t> rows;
     resize_large(rows, ids.size());
-    const auto stamp = static_cast<std::uint32_t>(steps_);
-    std::atomic<std::size_t> twice{std::numeric_limits<std::size_t>::max()};
+    // Each particle claims its row, then checks that the claim held: a row claimed twice is an
+    // ID listed twice. Plain stores and loads, where an atomic exchange per particle (a locked
+    // instruction on a cache line missed at random) cost a fifth of a conversion.
     tbb::parallel_for(std::size_t{0}, ids.size(), [&](std::size_t i) {
         const auto row = find(ids[i]);
         rows[i] = row;
-        if (row != kNoRow && std::atomic_ref<std::uint32_t>(stamp_[row])
-                                     .exchange(stamp, std::memory_order_relaxed) == stamp) {
+        if (row != kNoRow) {
+            std::atomic_ref<std::uint32_t>(claim_[row])
+                .store(static_cast<std::uint32_t>(i), std::memory_order_relaxed);
+        }
+    });
+    std::atomic<std::size_t> twice{std::numeric_limits<std::size_t>::max()};
+    tbb::parallel_for(std::size_t{0}, ids.size(), [&](std::size_t i) {
+        if (rows[i] != kNoRow && claim_[rows[i]] != i) {
             twice.store(i, std::memory_order_relaxed);
         }
     });
@@ -155,7 +160,6 @@ std::vector<std::uint32_t> ChunkRowMap::add_step(std::span<const std::uint64_t> 
         duplicate(steps_ - 1, time, ids[i]);
     }
     add_rows(ids, xyz, rows, time);
-    return rows;
 }
 
 SortedIds ChunkRowMap::sorted() const {

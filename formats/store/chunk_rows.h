@@ -23,12 +23,12 @@ struct SortedIds {
 
 class ChunkRowMap {
   public:
-    /// The row of each particle of the chunk's next step (`ids`, positions x y z interleaved),
-    /// giving new rows to particles not seen before in the chunk. Throws ValueError naming the
-    /// step and `time` when the step lists an ID twice, or when the chunk would hold 2^32 - 1
-    /// particles or more.
-    std::vector<std::uint32_t> add_step(std::span<const std::uint64_t> ids,
-                                        std::span<const float> xyz, double time);
+    /// The row of each particle of the chunk's next step (`ids`, positions x y z interleaved)
+    /// into `rows` (its capacity reused), giving new rows to particles not seen before in the
+    /// chunk. Throws ValueError naming the step and `time` when the step lists an ID twice, or
+    /// when the chunk would hold 2^32 - 1 particles or more.
+    void add_step(std::span<const std::uint64_t> ids, std::span<const float> xyz, double time,
+                  std::vector<std::uint32_t>& rows);
 
     [[nodiscard]] std::size_t rows() const { return row_ids_.size(); }
     [[nodiscard]] std::size_t steps() const { return steps_; }
@@ -50,7 +50,7 @@ class ChunkRowMap {
     bool dense_ = true;
     std::unordered_map<std::uint64_t, std::uint32_t> sparse_;
     std::vector<std::uint64_t> row_ids_;
-    std::vector<std::uint32_t> stamp_;  // per row: the last step (+1) that listed it
+    std::vector<std::uint32_t> claim_;  // per row: the particle of the step that claimed it
     std::size_t steps_ = 0;
 };
 

@@ -234,14 +234,29 @@ void predict(const Prediction& p, std::span<float> out) {
     }
 }
 
+namespace {
+
+// The prediction of `n` values: the previous values themselves (no copy) or computed into the
+// thread's scratch.
+std::span<const float> predicted(const Prediction& p, std::size_t n) {
+    if (p.predictor == Predictor::previous) {
+        check_prediction(p, n);
+        return p.previous;
+    }
+    const auto guess = scratch<float, 0>(n);
+    predict(p, guess);
+    return guess;
+}
+
+}  // namespace
+
 std::optional<EncodedBlock> encode_predicted(std::span<const float> values, std::size_t components,
                                              const Prediction& prediction, Codec codec, int level,
                                              std::size_t keep_percent) {
     if (components == 0 || values.size() % components != 0) {
         throw ValueError(fmt::format("{} values are not tuples of {}", values.size(), components));
     }
-    const auto guess = scratch<float, 0>(values.size());
-    predict(prediction, guess);
+    const auto guess = predicted(prediction, values.size());
     const auto z = scratch<std::uint32_t, 1>(values.size());
     residuals(values, guess, z);
     EncodedBlock b;
@@ -336,8 +351,7 @@ void decode_quantized(std::span<const std::byte> stored, std::size_t components,
     }
     const auto z = scratch<std::uint32_t, 1>(out.size());
     unpack(stored.subspan(kQuantizedHeaderSize), components, z);
-    const auto guess = scratch<float, 0>(out.size());
-    predict(prediction, guess);
+    const auto guess = predicted(prediction, out.size());
     for (std::size_t i = 0; i < out.size(); ++i) {
         const auto p = multiple(guess[i], quantum);
         if (!p) {
@@ -356,8 +370,7 @@ std::optional<EncodedBlock> encode_quantized(std::span<const float> values, std:
         throw ValueError(fmt::format("{} values are not tuples of {} with a positive quantum",
                                      values.size(), components));
     }
-    const auto guess = scratch<float, 0>(values.size());
-    predict(prediction, guess);
+    const auto guess = predicted(prediction, values.size());
     const auto z = scratch<std::uint32_t, 1>(values.size());
     for (std::size_t i = 0; i < values.size(); ++i) {
         const auto q = multiple(values[i], quantum);
@@ -400,8 +413,7 @@ void decode_predicted(Codec codec, std::span<const std::byte> stored, std::size_
     } else {
         throw ValueError(fmt::format("codec '{}' does not predict", codec_name(codec)));
     }
-    const auto guess = scratch<float, 0>(out.size());
-    predict(p, guess);
+    const auto guess = predicted(p, out.size());
     restore(z, guess, out);
 }
 

@@ -74,7 +74,7 @@ find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOEnSight)
 add_executable(convert_bench convert_bench.cpp)
 target_include_directories(convert_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(convert_bench PRIVATE GRANARY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(convert_bench PRIVATE granary_store granary_formats
+target_link_libraries(convert_bench PRIVATE granary_store granary_formats fmt::fmt
     VTK::CommonCore VTK::CommonDataModel VTK::IOEnSight)
 vtk_module_autoinit(TARGETS convert_bench MODULES ${VTK_LIBRARIES})
 add_dependencies(convert_bench granary)

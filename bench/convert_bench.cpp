@@ -7,6 +7,7 @@
 //
 // Without --case it writes the random walk of bench/random_walk_ensight.py (10^6 particles x
 // 10 steps) under --dir.
+#include <fmt/format.h>
 #include <vtkGenericEnSightReader.h>
 #include <vtkMultiBlockDataSet.h>
 #include <vtkNew.h>
@@ -139,39 +140,50 @@ bool same_bits(const float* a, const float* b, std::size_t n) {
     return true;
 }
 
-// Every step of the store against the EnSight files, bit for bit, matched by ID.
-bool lossless(const fs::path& case_file, const fs::path& store_path) {
-    const auto run = ensight::EnsightRun::open(case_file);
-    const auto store = store::Store::open(store_path);
-    ensight::StepData d;
-    for (std::size_t s = 0; s < run.step_count(); ++s) {
-        run.load_into(s, {}, d);
-        const auto p = store.read_step(s);
-        if (!d.particles || p.count() != d.particles->count()) {
+// One step of the store against the EnSight files, bit for bit, matched by ID.
+bool same_step(const ensight::StepData& d, const store::ParticleStep& p,
+               const std::vector<std::string>& names) {
+    if (p.count() != d.particles->count()) {
+        return false;
+    }
+    std::unordered_map<std::uint64_t, std::size_t> at;
+    for (std::size_t i = 0; i < p.count(); ++i) {
+        at[p.ids[i]] = i;
+    }
+    for (std::size_t j = 0; j < d.particles->count(); ++j) {
+        const auto it = at.find(static_cast<std::uint64_t>(d.particles->ids[j]));
+        if (it == at.end() ||
+            !same_bits(&p.position[3 * it->second], &d.particles->xyz[3 * j], 3)) {
             return false;
         }
-        std::unordered_map<std::uint64_t, std::size_t> at;
-        for (std::size_t i = 0; i < p.count(); ++i) {
-            at[p.ids[i]] = i;
-        }
-        const auto names = store.attribute_names({});
-        for (std::size_t j = 0; j < d.particles->count(); ++j) {
-            const auto it = at.find(static_cast<std::uint64_t>(d.particles->ids[j]));
-            if (it == at.end() ||
-                !same_bits(&p.position[3 * it->second], &d.particles->xyz[3 * j], 3)) {
+        for (std::size_t a = 0; a < names.size(); ++a) {
+            const auto* v = d.find_variable(names[a]);
+            const auto nc = static_cast<std::size_t>(v->components);
+            if (!same_bits(&p.attributes[a][nc * it->second], &v->particle_values[nc * j], nc)) {
                 return false;
-            }
-            for (std::size_t a = 0; a < names.size(); ++a) {
-                const auto* v = d.find_variable(names[a]);
-                const auto nc = static_cast<std::size_t>(v->components);
-                if (!same_bits(&p.attributes[a][nc * it->second], &v->particle_values[nc * j],
-                               nc)) {
-                    return false;
-                }
             }
         }
     }
     return true;
+}
+
+// Every step of the store against the EnSight files (measured particles only: runs whose
+// particles are a geometry part are checked by tests/converters/vtk_particle_part_test).
+std::string lossless(const fs::path& case_file, const fs::path& store_path) {
+    const auto run = ensight::EnsightRun::open(case_file);
+    if (!run.definition().measured) {
+        return "(a particle part: checked by vtk_particle_part_test)";
+    }
+    const auto store = store::Store::open(store_path);
+    const auto names = store.attribute_names({});
+    ensight::StepData d;
+    for (std::size_t s = 0; s < run.step_count(); ++s) {
+        run.load_into(s, {}, d);
+        if (!d.particles || !same_step(d, store.read_step(s), names)) {
+            return fmt::format("NO (step {})", s);
+        }
+    }
+    return "yes (every step)";
 }
 
 void size_table(const Options& o) {
@@ -187,10 +199,9 @@ void size_table(const Options& o) {
             const auto store = o.dir / "size.granary";
             (void)convert_cli(o, c, store, args);
             const auto bytes = folder_bytes(store);
-            std::printf("| %s | %s | %s | %s | %s | %s |\n", c.stem().c_str(),
+            std::printf("| %s | %s | %s | %s | %s | %s |\n", c.parent_path().filename().c_str(),
                         fixed(1e-6 * input, 1).c_str(), mode, fixed(1e-6 * bytes, 1).c_str(),
-                        fixed(bytes / input, 3).c_str(),
-                        lossless(c, store) ? "yes (every step)" : "NO");
+                        fixed(bytes / input, 3).c_str(), lossless(c, store).c_str());
         }
     }
 }

@@ -80,7 +80,8 @@ void BrickColumns::advance(std::size_t a) {
     if (!is_predicted(e.codec)) {
         chunk_.read(e, std::as_writable_bytes(std::span(c.next)));
     } else {
-        const auto header = chunk_.predicted_header_of(e);
+        const auto stored = chunk_.read_stored(e, c.stored);
+        const auto header = chunk_.predicted_header_of(e, stored);
         if (c.step < 0 && header.predictor != Predictor::none) {
             throw FormatError(chunk_.path().string(), std::nullopt, e.offset,
                               fmt::format("column '{}' brick {} is predicted at the chunk's first "
@@ -88,7 +89,7 @@ void BrickColumns::advance(std::size_t a) {
                                           attributes_[a].name, brick_));
         }
         const Prediction p = prediction_for(a, step, header, e.offset);
-        chunk_.read_predicted(e, p, c.next);
+        chunk_.read_predicted(e, stored, p, c.next);
     }
     std::swap(c.before, c.now);
     std::swap(c.now, c.next);

@@ -28,10 +28,12 @@ class BrickColumns {
 
   private:
     struct Column {
-        std::int64_t step = -1;     // the step `now` holds; -1 none
-        std::vector<float> now;     // values at `step`
-        std::vector<float> before;  // values at `step` - 1 (when step > 0)
-        std::vector<float> next;    // scratch for the step being decoded
+        std::int64_t step = -1;         // the step `now` holds; -1 none
+        std::vector<float> now;         // values at `step`
+        std::vector<float> before;      // values at `step` - 1 (when step > 0)
+        std::vector<float> next;        // scratch for the step being decoded
+        std::vector<std::byte> stored;  // its stored bytes (each column its own: a position's
+                                        // decode reads the velocity's first)
     };
     void advance(std::size_t a);
     [[nodiscard]] const BlockEntry& block(std::size_t a, std::uint32_t step) const;

@@ -490,15 +490,7 @@ void ChunkReader::read(const BlockEntry& entry, std::span<std::byte> out) const 
                           fmt::format("{}: a raw block of {} bytes, expected {}", describe(entry),
                                       entry.stored_size, out.size()));
     }
-    read_all(fd_, stored.data(), stored.size(), entry.offset, path_);
-    if (!verified_[at].load(std::memory_order_acquire)) {
-        if (checksum(stored) != entry.hash) {
-            throw FormatError(
-                path_.string(), std::nullopt, entry.offset,
-                fmt::format("{} fails its checksum: the file is damaged", describe(entry)));
-        }
-        verified_[at].store(true, std::memory_order_release);
-    }
+    read_checked(entry, at, stored);
     if (entry.codec == Codec::raw) {
         return;
     }
@@ -510,24 +502,48 @@ void ChunkReader::read(const BlockEntry& entry, std::span<std::byte> out) const 
     }
 }
 
-PredictedHeader ChunkReader::predicted_header_of(const BlockEntry& entry) const {
+void ChunkReader::read_checked(const BlockEntry& entry, std::size_t at,
+                               std::span<std::byte> stored) const {
+    read_all(fd_, stored.data(), stored.size(), entry.offset, path_);
+    if (!verified_[at].load(std::memory_order_acquire)) {
+        if (checksum(stored) != entry.hash) {
+            throw FormatError(
+                path_.string(), std::nullopt, entry.offset,
+                fmt::format("{} fails its checksum: the file is damaged", describe(entry)));
+        }
+        verified_[at].store(true, std::memory_order_release);
+    }
+}
+
+std::span<const std::byte> ChunkReader::read_stored(const BlockEntry& entry,
+                                                    std::vector<std::byte>& buffer) const {
+    const auto at = entry_index(entry);
+    if (buffer.size() < entry.stored_size) {
+        buffer.resize(entry.stored_size);
+    }
+    const auto stored = std::span(buffer).first(entry.stored_size);
+    read_checked(entry, at, stored);
+    return stored;
+}
+
+PredictedHeader ChunkReader::predicted_header_of(const BlockEntry& entry,
+                                                 std::span<const std::byte> stored) const {
     try {
-        return predicted_header(stored_bytes(entry));
+        return predicted_header(stored);
     } catch (const ValueError& e) {
         throw FormatError(path_.string(), std::nullopt, entry.offset,
                           fmt::format("{}: {}", describe(entry), e.what()));
     }
 }
 
-void ChunkReader::read_predicted(const BlockEntry& entry, const Prediction& prediction,
-                                 std::span<float> out) const {
+void ChunkReader::read_predicted(const BlockEntry& entry, std::span<const std::byte> stored,
+                                 const Prediction& prediction, std::span<float> out) const {
     if (out.size_bytes() != entry.raw_size || entry.type != ValueType::float32 ||
         !is_predicted(entry.codec)) {
         throw FormatError(path_.string(), std::nullopt, entry.offset,
                           fmt::format("{} is not a predicted float32 block of {} bytes",
                                       describe(entry), out.size_bytes()));
     }
-    const auto stored = stored_bytes(entry);
     try {
         decode_predicted(entry.codec, stored, entry.components, prediction, out);
     } catch (const ValueError& e) {

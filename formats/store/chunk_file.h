@@ -137,12 +137,17 @@ class ChunkReader {
     /// naming the file, the byte offset and the block when the checksum does not match, or when
     /// the block is predicted (read_predicted, through BrickColumns).
     void read(const BlockEntry& entry, std::span<std::byte> out) const;
-    /// The header of a predicted block (checksum checked): what it is predicted from.
-    [[nodiscard]] PredictedHeader predicted_header_of(const BlockEntry& entry) const;
-    /// Reads, checks and decodes a predicted block against `prediction` (what its header
-    /// names, decoded by the caller) into `out` (entry.raw_size bytes).
-    void read_predicted(const BlockEntry& entry, const Prediction& prediction,
-                        std::span<float> out) const;
+    /// The block's stored bytes read into `buffer` (pread) and checked against the checksum
+    /// (the first time this reader reads the block).
+    [[nodiscard]] std::span<const std::byte> read_stored(const BlockEntry& entry,
+                                                         std::vector<std::byte>& buffer) const;
+    /// The header of a predicted block's `stored` bytes: what it is predicted from.
+    [[nodiscard]] PredictedHeader predicted_header_of(const BlockEntry& entry,
+                                                      std::span<const std::byte> stored) const;
+    /// Decodes a predicted block's `stored` bytes against `prediction` (what its header names,
+    /// decoded by the caller) into `out` (entry.raw_size bytes).
+    void read_predicted(const BlockEntry& entry, std::span<const std::byte> stored,
+                        const Prediction& prediction, std::span<float> out) const;
     /// The first `out.size()` bytes of the block (whole tuples), decoding no further than needed.
     void read_prefix(const BlockEntry& entry, std::span<std::byte> out) const;
     /// The tuples of `rows` (ascending) into their places in `out` (see decode_block_rows).
@@ -167,6 +172,7 @@ class ChunkReader {
 
   private:
     [[nodiscard]] std::size_t entry_index(const BlockEntry& entry) const;
+    void read_checked(const BlockEntry& entry, std::size_t at, std::span<std::byte> stored) const;
 
     std::filesystem::path path_;
     int fd_ = -1;

@@ -24,6 +24,7 @@
 #include "bench/bench_main.h"
 #include "bench/bench_process.h"
 #include "bench/bench_timing.h"
+#include "bench/vtk_ensight.h"
 #include "formats/ensight/ensight_run.h"
 #include "formats/store/store_reader.h"
 
@@ -68,19 +69,14 @@ Times read_only(const fs::path& case_file) {
     return t;
 }
 
-// VTK's reader over every time step, every variable, as ParaView opens a run.
+// VTK's reader over every time step, every variable, as ParaView opens a run and plays it.
 Times vtk_read(const fs::path& case_file) {
     const Stopwatch w;
     vtkNew<vtkGenericEnSightReader> reader;
-    reader->SetCaseFileName(case_file.c_str());
-    reader->ReadAllVariablesOn();
-    reader->ParticleCoordinatesByIndexOn();
-    reader->UpdateInformation();
-    const auto run = ensight::EnsightRun::open(case_file);  // the time values
+    open_like_paraview(*reader, case_file);
     vtkIdType points = 0;
-    for (const double t : run.times()) {
-        reader->SetTimeValue(static_cast<float>(t));  // VTK keeps times as float
-        reader->Update();
+    for (const double t : time_values(*reader)) {
+        reader->UpdateTimeStep(t);
         auto* out = reader->GetOutput();
         auto* particles = vtkPolyData::SafeDownCast(out->GetBlock(out->GetNumberOfBlocks() - 1));
         points += particles != nullptr ? particles->GetNumberOfPoints() : 0;

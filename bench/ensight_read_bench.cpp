@@ -16,6 +16,7 @@
 #include <random>
 #include <vector>
 
+#include "bench/vtk_ensight.h"
 #include "formats/ensight/case_file_writer.h"
 #include "formats/ensight/ensight_run.h"
 #include "formats/ensight/geometry_writer.h"
@@ -152,9 +153,7 @@ void vtk_read(benchmark::State& state, Encoding encoding) {
     const auto case_file = make_case(encoding);
     for (auto _ : state) {
         vtkNew<vtkGenericEnSightReader> reader;
-        reader->SetCaseFileName(case_file.c_str());
-        reader->ReadAllVariablesOn();
-        reader->ParticleCoordinatesByIndexOn();
+        granary::bench::open_like_paraview(*reader, case_file);
         reader->Update();
         auto* out = reader->GetOutput();
         auto* particles = vtkPolyData::SafeDownCast(out->GetBlock(out->GetNumberOfBlocks() - 1));

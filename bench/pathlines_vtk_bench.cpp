@@ -42,6 +42,7 @@
 #include "bench/bench_process.h"
 #include "bench/bench_report.h"
 #include "bench/bench_timing.h"
+#include "bench/vtk_ensight.h"
 #include "converters/ensight_to_store.h"
 #include "filters/pathlines/csv_sink.h"
 #include "filters/pathlines/pathlines.h"
@@ -114,15 +115,6 @@ class CountingSink final : public filters::PathlineSink {
     double checksum = 0.0;
 };
 
-std::vector<double> time_values(vtkGenericEnSightReader* reader) {
-    reader->UpdateInformation();
-    auto* info = reader->GetOutputInformation(0);
-    const auto key = vtkStreamingDemandDrivenPipeline::TIME_STEPS();
-    std::vector<double> times(static_cast<std::size_t>(info->Length(key)));
-    info->Get(key, times.data());
-    return times;
-}
-
 struct VtkResult {
     Times times;
     vtkSmartPointer<vtkPolyData> lines;
@@ -133,16 +125,14 @@ struct VtkResult {
 VtkResult vtk_pathlines(const fs::path& case_file, std::size_t steps) {
     const Stopwatch watch;
     vtkNew<vtkGenericEnSightReader> reader;
-    reader->SetCaseFileName(case_file.c_str());
-    reader->ReadAllVariablesOn();
-    reader->ParticleCoordinatesByIndexOn();
+    open_like_paraview(*reader, case_file);
     vtkNew<ParticlesBlock> particles;
     particles->SetInputConnection(reader->GetOutputPort());
     vtkNew<vtkTemporalPathLineFilter> filter;
     filter->SetInputConnection(particles->GetOutputPort());
     filter->SetMaskPoints(1);  // every particle (the default keeps every 200th)
     filter->SetMaxTrackLength(static_cast<unsigned int>(steps));  // whole trails (default 10)
-    const auto times = time_values(reader);
+    const auto times = time_values(*reader);
     if (times.size() != steps) {
         throw std::runtime_error("VTK sees " + std::to_string(times.size()) + " time steps");
     }
@@ -160,10 +150,8 @@ VtkResult vtk_pathlines(const fs::path& case_file, std::size_t steps) {
 Times vtk_read_only(const fs::path& case_file) {
     const Stopwatch watch;
     vtkNew<vtkGenericEnSightReader> reader;
-    reader->SetCaseFileName(case_file.c_str());
-    reader->ReadAllVariablesOn();
-    reader->ParticleCoordinatesByIndexOn();
-    for (const double t : time_values(reader)) {
+    open_like_paraview(*reader, case_file);
+    for (const double t : time_values(*reader)) {
         reader->UpdateTimeStep(t);
     }
     return watch.elapsed();
@@ -374,9 +362,7 @@ VtkSide time_vtk_side(const fs::path& case_file, const Options& o) {
 // What VTK makes of the particles' IDs.
 void print_vtk_particle_block(const fs::path& case_file) {
     vtkNew<vtkGenericEnSightReader> reader;
-    reader->SetCaseFileName(case_file.c_str());
-    reader->ReadAllVariablesOn();
-    reader->ParticleCoordinatesByIndexOn();
+    open_like_paraview(*reader, case_file);
     reader->Update();
     auto* out = reader->GetOutput();
     auto* pd = vtkPolyData::SafeDownCast(out->GetBlock(out->GetNumberOfBlocks() - 1));

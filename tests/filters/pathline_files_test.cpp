@@ -384,14 +384,7 @@ TEST(PathlineFiles, NoSamplesGiveValidEmptyFiles) {
     }
 }
 
-std::vector<std::string> folder_entries(const fs::path& dir) {
-    std::vector<std::string> names;
-    for (const auto& entry : fs::directory_iterator(dir)) {
-        names.push_back(entry.path().filename().string());
-    }
-    std::sort(names.begin(), names.end());
-    return names;
-}
+using granary::testing::folder_entries;
 
 // A real failure half-way through the file: the process may write no more than 256 KiB to any
 // file (RLIMIT_FSIZE, with SIGXFSZ ignored so the write fails with EFBIG instead of killing us).

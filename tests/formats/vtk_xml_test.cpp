@@ -33,14 +33,7 @@ fs::path fresh_folder(const std::string& name) {
     return dir;
 }
 
-std::vector<std::string> folder_entries(const fs::path& dir) {
-    std::vector<std::string> names;
-    for (const auto& entry : fs::directory_iterator(dir)) {
-        names.push_back(entry.path().filename().string());
-    }
-    std::sort(names.begin(), names.end());
-    return names;
-}
+using granary::testing::folder_entries;
 
 std::string read_all(const fs::path& path) {
     std::ifstream in(path, std::ios::binary);

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+
 namespace granary::testing {
 
 std::filesystem::path scratch_path(const std::string& name) {
@@ -16,6 +18,15 @@ std::filesystem::path scratch_path(const std::string& name) {
                      ("granary-tests-" + std::to_string(::getpid())) / test;
     std::filesystem::create_directories(dir);
     return dir / name;
+}
+
+std::vector<std::string> folder_entries(const std::filesystem::path& dir) {
+    std::vector<std::string> names;
+    for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+        names.push_back(entry.path().filename().string());
+    }
+    std::sort(names.begin(), names.end());
+    return names;
 }
 
 }  // namespace granary::testing

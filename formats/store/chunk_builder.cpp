@@ -199,7 +199,8 @@ void part_jobs(const StepContent& content, std::uint32_t step, bool topology_her
 }  // namespace
 
 struct ChunkBuilder::State {
-    State(std::filesystem::path file, ChunkLayout l) : layout(std::move(l)), writer(file) {
+    State(std::filesystem::path file, ChunkLayout l)
+        : layout(std::move(l)), writer(std::move(file)) {
         for (std::size_t a = 0; a < layout.attributes.size(); ++a) {
             out.min.emplace_back(components_of(layout, a), std::numeric_limits<double>::infinity());
             out.max.emplace_back(components_of(layout, a),

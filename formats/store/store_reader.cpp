@@ -146,6 +146,17 @@ void order_by_row(std::vector<std::pair<std::size_t, std::uint32_t>>& wanted, st
     }
 }
 
+// The manifest indices of `columns` (pointers into its attributes).
+std::vector<std::size_t> indices_of(const std::vector<const AttributeInfo*>& columns,
+                                    const Manifest& m) {
+    std::vector<std::size_t> out;
+    out.reserve(columns.size());
+    for (const auto* column : columns) {
+        out.push_back(static_cast<std::size_t>(column - m.attributes.data()));
+    }
+    return out;
+}
+
 bool inside(const float* p, const Box& box) {
     for (int a = 0; a < 3; ++a) {
         if (!(p[a] >= box[a] && p[a] <= box[a + 3])) {
@@ -388,11 +399,7 @@ void Store::read_step_into(std::size_t step, const std::vector<std::string>& att
             for (const auto& n : names) {
                 columns.push_back(manifest_.attribute(n));
             }
-            std::vector<std::size_t> attribute_index;
-            for (const auto* column : columns) {
-                attribute_index.push_back(
-                    static_cast<std::size_t>(column - manifest_.attributes.data()));
-            }
+            const auto attribute_index = indices_of(columns, manifest_);
             const auto cache = column_cache(info.chunk, c_reader);
             if (!box && presence.empty()) {
                 // Every row present and wanted: each block decodes straight into the output,
@@ -531,10 +538,7 @@ Trajectories Store::read_trajectories(std::span<const std::uint64_t> ids, std::s
         columns.push_back(manifest_.attribute(n));
         t.components.push_back(columns.back()->components);
     }
-    std::vector<std::size_t> attribute_index;
-    for (const auto* column : columns) {
-        attribute_index.push_back(static_cast<std::size_t>(column - manifest_.attributes.data()));
-    }
+    const auto attribute_index = indices_of(columns, manifest_);
     const std::size_t P = t.ids.size();
     assign_large(t.present, P * t.steps, std::uint8_t{0});
     assign_large(t.position, P * t.steps * 3, 0.0f);

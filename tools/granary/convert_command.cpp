@@ -27,6 +27,7 @@ struct ConvertRequest {
     std::string position_codec = "raw";
     bool compact = false;
     bool no_predict = false;
+    CLI::Option* steps_per_chunk = nullptr;
     convert::ConvertOptions options;
     bool json = false;
     bool quiet = false;
@@ -100,6 +101,11 @@ int run_convert(ConvertRequest& r) {
                : name == "raw" ? store::Codec::raw
                                : store::Codec::lz4;
     };
+    // Tracks are written from all of a chunk's steps at once, so a tracked store's chunks stay
+    // short unless asked otherwise: memory is a chunk's steps.
+    if (r.options.store.tracks && r.steps_per_chunk->count() == 0) {
+        r.options.store.steps_per_chunk = 8;
+    }
     if (r.compact) {
         r.codec = "zstd";
         r.position_codec = "zstd";
@@ -161,10 +167,11 @@ Action setup_convert(CLI::App& app) {
                    "--ids track: candidates kept per particle, nearest first")
         ->check(CLI::Range(1, 64))
         ->capture_default_str();
-    app.add_option("--steps-per-chunk", r->options.store.steps_per_chunk,
-                   "Consecutive steps per chunk file")
-        ->check(CLI::Range(1, 4096))
-        ->capture_default_str();
+    r->steps_per_chunk = app.add_option("--steps-per-chunk", r->options.store.steps_per_chunk,
+                                        "Consecutive steps per chunk file (with --tracks: 8 "
+                                        "unless given; the chunk's steps are held to write them)")
+                             ->check(CLI::Range(1, 4096))
+                             ->capture_default_str();
     app.add_option("--brick-rows", r->options.store.brick_rows,
                    "Particles per brick (the unit of the spatial index and of partial reads)")
         ->check(CLI::Range(64, 1 << 24))

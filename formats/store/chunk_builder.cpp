@@ -389,6 +389,12 @@ void ChunkBuilder::add(const StepContent& content, bool topology_here) {
     if (st.layout.tracks) {
         st.kept.push_back(content);
         st.kept_rows.push_back(st.step_rows);
+        // Tracks hold the values the columns hold: the rounded positions of a lossy store.
+        const auto& quanta = st.tails.back().quanta;
+        auto& xyz = st.kept.back().particles.position;
+        for (std::size_t i = 0; !quanta.empty() && i < st.step_rows.size(); ++i) {
+            quantize(std::span(xyz).subspan(3 * i, 3), quanta[st.step_rows[i] / B]);
+        }
     }
 }
 

@@ -344,7 +344,9 @@ double quantum_for(std::span<const float> values, double precision) {
 
 void quantize(std::span<float> values, double quantum) {
     for (auto& v : values) {
-        v = static_cast<float>(std::nearbyint(static_cast<double>(v) / quantum) * quantum);
+        // Through the integer multiple, exactly as the decoder rebuilds it (so -0 becomes 0).
+        const auto m = static_cast<std::int64_t>(std::nearbyint(static_cast<double>(v) / quantum));
+        v = static_cast<float>(static_cast<double>(m) * quantum);
     }
 }
 

@@ -7,6 +7,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <fstream>
@@ -152,7 +153,7 @@ std::vector<StepContent> run_with_newcomers(std::size_t steps) {
 
 std::filesystem::path write_store(const std::filesystem::path& dir,
                                   const std::vector<StepContent>& run, Codec predicted,
-                                  double precision = 0.0) {
+                                  double precision = 0.0, bool tracks = false) {
     Manifest header;
     header.generator = "predicted_test";
     header.attributes = {{"position", ValueType::float32, 3, Codec::raw, {}, {}},
@@ -163,6 +164,7 @@ std::filesystem::path write_store(const std::filesystem::path& dir,
     options.steps_per_chunk = 5;
     options.predicted_codec = predicted;
     options.position_precision = precision;
+    options.tracks = tracks;
     const auto path = dir / "run.granary";
     StoreWriter writer(path, header, options, false);
     writer.predict_positions_from("velocity");
@@ -257,6 +259,22 @@ TEST(ChunkBuilder, APositionPrecisionKeepsEveryPositionWithinItAndEverythingElse
     for (std::size_t i = 0; i < p.count(); ++i) {
         EXPECT_GE(p.position[3 * i], b[0]);
         EXPECT_LE(p.position[3 * i], b[3]);
+    }
+    // Tracks hold the same rounded positions as the columns.
+    const auto tracked =
+        Store::open(write_store(dir / "tracked", run, Codec::predicted_pack, precision, true));
+    const auto ids = tracked.particle_ids(0, 11);
+    const auto t = tracked.read_trajectories(ids, 0, 11, {});
+    for (std::size_t s = 0; s < run.size(); ++s) {
+        const auto step = tracked.read_step(s);
+        for (std::size_t i = 0; i < step.count(); ++i) {
+            const auto k = static_cast<std::size_t>(
+                std::lower_bound(t.ids.begin(), t.ids.end(), step.ids[i]) - t.ids.begin());
+            ASSERT_TRUE(same_bits(std::span(t.position).subspan(3 * t.at(k, s), 3),
+                                  std::span(step.position).subspan(3 * i, 3)))
+                << "step " << s << " ID " << step.ids[i] << " " << t.position[3 * t.at(k, s)]
+                << " vs " << step.position[3 * i];
+        }
     }
     const auto quanta = dir / "fine";
     EXPECT_THAT([&] { (void)write_store(quanta, run, Codec::predicted_pack, 1e-12); },

@@ -540,19 +540,6 @@ BuiltChunk ChunkBuilder::finish() {
     return std::move(st.out);
 }
 
-BuiltChunk write_chunk(const std::filesystem::path& file, const ChunkLayout& layout,
-                       const std::vector<StepContent>& steps,
-                       const std::vector<bool>& topology_here) {
-    if (steps.empty() || topology_here.size() != steps.size()) {
-        throw ValueError("a chunk needs at least one step and a topology flag per step");
-    }
-    ChunkBuilder builder(file, layout);
-    for (std::size_t s = 0; s < steps.size(); ++s) {
-        builder.add(steps[s], topology_here[s]);
-    }
-    return builder.finish();
-}
-
 std::string element_block_name(std::size_t block, const std::string& type,
                                const std::string& array) {
     return fmt::format("{}/{}/{}", block, type, array);

@@ -43,9 +43,6 @@ struct BuiltChunk {
     std::vector<std::vector<PartInfo>> topology_parts;
 };
 
-class ChunkWriter;
-class ChunkRowMap;
-
 /// Builds one chunk file from its steps as they arrive: each step's blocks are encoded and
 /// written when it is added (all but the last, partly filled brick of the rows known so far,
 /// which a particle appearing later may still join), so that reading the next step overlaps
@@ -71,12 +68,6 @@ class ChunkBuilder {
     struct State;
     std::unique_ptr<State> state_;
 };
-
-/// Writes `steps` to `file` with a ChunkBuilder. `topology_here[i]`: step i's part elements are
-/// stored.
-BuiltChunk write_chunk(const std::filesystem::path& file, const ChunkLayout& layout,
-                       const std::vector<StepContent>& steps,
-                       const std::vector<bool>& topology_here);
 
 /// The block name of element array `array` ("connectivity", "counts", "face_counts") of element
 /// block `block` of type `type`.

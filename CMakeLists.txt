@@ -25,6 +25,7 @@ if(GRANARY_SANITIZE)
 endif()
 
 add_subdirectory(core)
+add_subdirectory(scene)
 add_subdirectory(formats)
 add_subdirectory(converters)
 add_subdirectory(filters)

@@ -3,8 +3,8 @@
 // alike. A backend takes a scene once (it may build acceleration structures or upload buffers)
 // and renders it from any camera into a Framebuffer.
 
-#include "backends/framebuffer.h"
-#include "backends/scene.h"
+#include "scene/framebuffer.h"
+#include "scene/scene.h"
 
 #include <cstdint>
 #include <string>

@@ -3,9 +3,9 @@
 // "Shading", "Colour maps", "Transparency"). The OpenGL backend's shaders implement the same
 // formulas; keep the two in step.
 
-#include "backends/camera.h"
-#include "backends/colormap.h"
-#include "backends/scene.h"
+#include "scene/camera.h"
+#include "scene/colormap.h"
+#include "scene/scene.h"
 
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>

@@ -28,7 +28,7 @@ granary_target_warnings(pathlines_vtk_bench)
 if(TARGET granary_embree)
     find_package(embree 3.13 CONFIG REQUIRED)
     add_executable(render_bench render_bench.cpp)
-    target_link_libraries(render_bench PRIVATE granary_embree granary_render embree TBB::tbb)
+    target_link_libraries(render_bench PRIVATE granary_embree granary_scene embree TBB::tbb)
     granary_target_warnings(render_bench)
 endif()
 
@@ -41,14 +41,14 @@ find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel RenderingCor
 find_package(X11 REQUIRED)
 add_library(granary_vtk_baseline STATIC vtk_sphere_baseline.cpp)
 target_include_directories(granary_vtk_baseline PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(granary_vtk_baseline PUBLIC granary_render glm::glm
+target_link_libraries(granary_vtk_baseline PUBLIC granary_scene glm::glm
     PRIVATE VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore VTK::RenderingOpenGL2
     X11::X11)
 vtk_module_autoinit(TARGETS granary_vtk_baseline MODULES ${VTK_LIBRARIES})
 granary_target_warnings(granary_vtk_baseline)
 
 add_executable(vtk_sphere_baseline vtk_sphere_baseline_main.cpp)
-target_link_libraries(vtk_sphere_baseline PRIVATE granary_vtk_baseline granary_render
+target_link_libraries(vtk_sphere_baseline PRIVATE granary_vtk_baseline granary_scene
     granary_image VTK::RenderingCore VTK::RenderingOpenGL2)
 vtk_module_autoinit(TARGETS vtk_sphere_baseline MODULES ${VTK_LIBRARIES})
 granary_target_warnings(vtk_sphere_baseline)
@@ -56,7 +56,7 @@ granary_target_warnings(vtk_sphere_baseline)
 # The OpenGL backend's frames per second per mode, with VTK's impostors in the same run.
 if(TARGET granary_opengl)
     add_executable(opengl_bench opengl_bench.cpp)
-    target_link_libraries(opengl_bench PRIVATE granary_opengl granary_backends granary_render
+    target_link_libraries(opengl_bench PRIVATE granary_opengl granary_backends granary_scene
         granary_vtk_baseline fmt::fmt)
     vtk_module_autoinit(TARGETS opengl_bench MODULES ${VTK_LIBRARIES})
     granary_target_warnings(opengl_bench)

@@ -18,7 +18,6 @@
 #include <string>
 #include <vector>
 
-#include "backends/framebuffer_compare.h"
 #include "backends/opengl/opengl_renderer.h"
 #include "backends/registry.h"
 #include "bench/bench_main.h"
@@ -26,6 +25,7 @@
 #include "bench/bench_timing.h"
 #include "bench/random_bed.h"
 #include "bench/vtk_sphere_baseline.h"
+#include "scene/framebuffer_compare.h"
 
 using namespace granary;
 using namespace granary::render;

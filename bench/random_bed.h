@@ -11,8 +11,8 @@
 #include <numbers>
 #include <random>
 
-#include "backends/camera.h"
-#include "backends/scene.h"
+#include "scene/camera.h"
+#include "scene/scene.h"
 
 namespace granary::bench {
 

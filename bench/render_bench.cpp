@@ -38,12 +38,12 @@
 #include <vector>
 
 #include "backends/embree/embree_renderer.h"
-#include "backends/framebuffer.h"
-#include "backends/scene.h"
 #include "bench/bench_main.h"
 #include "bench/bench_report.h"
 #include "bench/bench_timing.h"
 #include "bench/random_bed.h"
+#include "scene/framebuffer.h"
+#include "scene/scene.h"
 
 using namespace granary;
 using namespace granary::render;

@@ -27,8 +27,8 @@
 #include <string>
 #include <vector>
 
-#include "backends/colormap.h"
 #include "bench/bench_timing.h"
+#include "scene/colormap.h"
 
 namespace granary::bench {
 

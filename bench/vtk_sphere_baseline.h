@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "backends/camera.h"
+#include "scene/camera.h"
 
 namespace granary::bench {
 

@@ -18,12 +18,12 @@
 #include <string>
 #include <vector>
 
-#include "backends/camera.h"
 #include "bench/bench_main.h"
 #include "bench/bench_report.h"
 #include "bench/random_bed.h"
 #include "bench/vtk_sphere_baseline.h"
 #include "formats/image/png_image.h"
+#include "scene/camera.h"
 
 using namespace granary;
 

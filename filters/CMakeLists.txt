@@ -15,6 +15,14 @@ granary_target_warnings(granary_surfaces)
 # Scenes for the renderers from a store's step.
 add_library(granary_store_scene render/store_scene.cpp)
 target_include_directories(granary_store_scene PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(granary_store_scene PUBLIC granary_store granary_render
+target_link_libraries(granary_store_scene PUBLIC granary_store granary_scene
     PRIVATE granary_surfaces fmt::fmt granary_core)
 granary_target_warnings(granary_store_scene)
+
+# The defaults of a view of a store's steps (colour-by, ranges, camera, pathline tubes), shared by
+# `granary render` and the viewer.
+add_library(granary_store_view render/store_view.cpp)
+target_include_directories(granary_store_view PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(granary_store_view PUBLIC granary_store_scene granary_vtp_reader
+    granary_scene PRIVATE granary_core)
+granary_target_warnings(granary_store_view)

@@ -11,5 +11,5 @@ add_library(granary_embree
     embree_trace.cpp
     embree_renderer.cpp
 )
-target_link_libraries(granary_embree PUBLIC granary_render PRIVATE embree TBB::tbb)
+target_link_libraries(granary_embree PUBLIC granary_scene PRIVATE embree TBB::tbb)
 granary_target_warnings(granary_embree)

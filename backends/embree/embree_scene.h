@@ -4,10 +4,10 @@
 // the map back from Embree's geometry and primitive IDs to elements and items, and the filter
 // functions through which transparency and shadows see per-item opacity.
 
-#include "backends/colormap.h"
 #include "backends/embree/embree_device.h"
-#include "backends/scene.h"
 #include "backends/shading.h"
+#include "scene/colormap.h"
+#include "scene/scene.h"
 
 #include <embree3/rtcore.h>
 #include <glm/vec3.hpp>

@@ -2,12 +2,12 @@
 // One ray through the scene: its first hit, translucent layers composited front to back until
 // an opaque one, shading, and (reference quality) shadow and ambient-occlusion rays.
 
-#include "backends/camera.h"
 #include "backends/embree/embree_scene.h"
 #include "backends/embree/sampling.h"
-#include "backends/framebuffer.h"
 #include "backends/renderer.h"
 #include "backends/shading.h"
+#include "scene/camera.h"
+#include "scene/framebuffer.h"
 
 #include <embree3/rtcore.h>
 

@@ -28,6 +28,6 @@ add_library(granary_opengl
     opengl_renderer.cpp
     ${granary_shader_cpp}
 )
-target_link_libraries(granary_opengl PUBLIC granary_render PRIVATE PkgConfig::EPOXY PkgConfig::EGL
+target_link_libraries(granary_opengl PUBLIC granary_scene PRIVATE PkgConfig::EPOXY PkgConfig::EGL
     TBB::tbb fmt::fmt)
 granary_target_warnings(granary_opengl)

@@ -19,12 +19,12 @@
 #include <limits>
 #include <map>
 
-#include "backends/colormap.h"
 #include "backends/opengl/egl_context.h"
 #include "backends/opengl/gl_program.h"
 #include "backends/opengl/particle_buffers.h"
 #include "backends/shading.h"
 #include "core/error.h"
+#include "scene/colormap.h"
 
 namespace granary::render {
 

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "backends/opengl/gl_program.h"
-#include "backends/scene.h"
+#include "scene/scene.h"
 
 namespace granary::render::gl {
 

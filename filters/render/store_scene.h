@@ -8,8 +8,8 @@
 #include <utility>
 #include <vector>
 
-#include "backends/scene.h"
 #include "formats/store/store_reader.h"
+#include "scene/scene.h"
 
 namespace granary::filters {
 

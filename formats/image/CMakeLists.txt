@@ -10,6 +10,6 @@ add_library(granary_image
 )
 add_library(granary::image ALIAS granary_image)
 target_include_directories(granary_image PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(granary_image PUBLIC granary_render granary_core
+target_link_libraries(granary_image PUBLIC granary_scene granary_core
     PRIVATE OpenEXR::OpenEXR Imath::Imath PNG::PNG fmt::fmt)
 granary_target_warnings(granary_image)

@@ -9,7 +9,7 @@
 
 #include <string>
 
-#include "backends/framebuffer.h"
+#include "scene/framebuffer.h"
 
 namespace granary::image {
 

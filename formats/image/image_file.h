@@ -4,7 +4,7 @@
 #include <string>
 #include <string_view>
 
-#include "backends/framebuffer.h"
+#include "scene/framebuffer.h"
 
 namespace granary::image {
 

@@ -7,9 +7,9 @@
 #include <cstring>
 #include <string>
 
-#include "backends/colormap.h"
 #include "core/error.h"
 #include "formats/image/image_file.h"
+#include "scene/colormap.h"
 
 namespace granary::image {
 namespace {

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "backends/framebuffer.h"
+#include "scene/framebuffer.h"
 
 namespace granary::image {
 

@@ -1,7 +1,7 @@
 # Issue 5: the scene, camera and camera files, the backend table, and the Embree backend.
 granary_add_test(render_scene_test LABELS unit
     SOURCES backends/scene_test.cpp backends/camera_test.cpp support/scratch.cpp
-    LIBS granary_render)
+    LIBS granary_scene)
 target_compile_definitions(render_scene_test PRIVATE
     GRANARY_CAMERA_SCHEMA="${PROJECT_SOURCE_DIR}/schemas/camera.schema.json")
 granary_add_test(backend_registry_test LABELS unit

@@ -1,5 +1,5 @@
 // The camera convention (frame, primary rays, fitting) and camera files.
-#include "backends/camera.h"
+#include "scene/camera.h"
 
 #include "core/error.h"
 #include "tests/support/scratch.h"

@@ -2,8 +2,8 @@
 // precision from the conventions in backends/README.md.
 #include "backends/embree/embree_renderer.h"
 
-#include "backends/colormap.h"
 #include "core/error.h"
+#include "scene/colormap.h"
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>

@@ -6,11 +6,11 @@
 
 #include "backends/opengl/no_context_error.h"
 
-#include "backends/camera.h"
-#include "backends/framebuffer_compare.h"
 #include "backends/registry.h"
 #include "backends/shading.h"
 #include "core/error.h"
+#include "scene/camera.h"
+#include "scene/framebuffer_compare.h"
 #include "tests/support/skip_policy.h"
 
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 // Scene validation: every malformed element is refused with a message naming it and the fault.
-#include "backends/scene.h"
+#include "scene/scene.h"
 
 #include "core/error.h"
 

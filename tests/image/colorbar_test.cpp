@@ -7,9 +7,9 @@
 #include <random>
 #include <string>
 
-#include "backends/colorbar.h"
-#include "backends/colormap.h"
 #include "core/error.h"
+#include "scene/colorbar.h"
+#include "scene/colormap.h"
 
 namespace granary::render {
 namespace {

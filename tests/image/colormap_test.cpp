@@ -5,8 +5,8 @@
 #include <limits>
 #include <string>
 
-#include "backends/colormap.h"
 #include "core/error.h"
+#include "scene/colormap.h"
 
 namespace granary::render {
 namespace {

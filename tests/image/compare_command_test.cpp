@@ -9,8 +9,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "backends/framebuffer.h"
 #include "formats/image/exr_image.h"
+#include "scene/framebuffer.h"
 #include "tests/support/child_process.h"
 #include "tests/support/scratch.h"
 

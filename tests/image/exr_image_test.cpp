@@ -15,9 +15,9 @@
 #include <random>
 #include <string>
 
-#include "backends/framebuffer.h"
 #include "core/error.h"
 #include "formats/image/exr_image.h"
+#include "scene/framebuffer.h"
 #include "tests/support/scratch.h"
 
 namespace granary::image {

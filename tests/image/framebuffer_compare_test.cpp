@@ -5,9 +5,9 @@
 #include <limits>
 #include <string>
 
-#include "backends/colormap.h"
-#include "backends/framebuffer_compare.h"
 #include "core/error.h"
+#include "scene/colormap.h"
+#include "scene/framebuffer_compare.h"
 
 namespace granary::render {
 namespace {

@@ -1,7 +1,7 @@
 # Issue 5: colour maps, colour bars, framebuffer comparison and the EXR/PNG image files.
 granary_add_test(colormap_test LABELS unit
     SOURCES image/colormap_test.cpp
-    LIBS granary_render)
+    LIBS granary_scene)
 find_package(OpenEXR 3 CONFIG REQUIRED)
 find_package(PNG REQUIRED)
 granary_add_test(exr_image_test LABELS unit
@@ -12,10 +12,10 @@ granary_add_test(png_image_test LABELS unit
     LIBS granary_image PNG::PNG)
 granary_add_test(framebuffer_compare_test LABELS unit
     SOURCES image/framebuffer_compare_test.cpp
-    LIBS granary_render)
+    LIBS granary_scene)
 granary_add_test(colorbar_test LABELS unit
     SOURCES image/colorbar_test.cpp
-    LIBS granary_render)
+    LIBS granary_scene)
 # The compare command, run as a user would.
 granary_add_test(compare_command_test LABELS "unit;cli"
     SOURCES image/compare_command_test.cpp support/scratch.cpp support/child_process.cpp

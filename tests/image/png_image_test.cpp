@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "backends/framebuffer.h"
 #include "core/error.h"
 #include "formats/image/png_image.h"
+#include "scene/framebuffer.h"
 #include "tests/support/scratch.h"
 
 namespace granary::image {

@@ -364,7 +364,7 @@ constexpr SceneMaker kScenes[] = {
     {"orthographic", &orthographic},         {"transparency", &transparency},
 };
 
-// ---- The harness's own ray cast (double precision, backends/README.md "Camera") ----
+// ---- The harness's own ray cast (double precision, scene/README.md "Camera") ----
 
 struct Frame {
     dvec3 eye, forward, right, up;

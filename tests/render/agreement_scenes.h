@@ -10,11 +10,11 @@
 #include <string>
 #include <vector>
 
-#include "backends/camera.h"
-#include "backends/framebuffer.h"
-#include "backends/framebuffer_compare.h"
 #include "backends/renderer.h"
-#include "backends/scene.h"
+#include "scene/camera.h"
+#include "scene/framebuffer.h"
+#include "scene/framebuffer_compare.h"
+#include "scene/scene.h"
 
 namespace granary::testing {
 

@@ -9,11 +9,11 @@
 #include <optional>
 #include <string>
 
-#include "backends/framebuffer_compare.h"
 #include "core/error.h"
 #include "core/log.h"
 #include "formats/image/exr_image.h"
 #include "formats/image/png_image.h"
+#include "scene/framebuffer_compare.h"
 #include "tools/granary/command_table.h"
 #include "tools/granary/compare_report.h"
 

@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "backends/framebuffer_compare.h"
+#include "scene/framebuffer_compare.h"
 
 namespace granary::cli {
 

@@ -6,7 +6,6 @@
 
 #include <memory>
 
-#include "backends/framebuffer_compare.h"
 #include "converters/ensight_to_store.h"
 #include "core/error.h"
 #include "core/log.h"
@@ -14,6 +13,7 @@
 #include "filters/pathlines/vtp_sink.h"
 #include "formats/image/exr_image.h"
 #include "formats/image/png_image.h"
+#include "scene/framebuffer_compare.h"
 #include "tools/granary/command_table.h"
 #include "tools/granary/compare_report.h"
 #include "tools/granary/generate_command.h"

@@ -9,15 +9,13 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
-#include "backends/colorbar.h"
-#include "backends/colormap.h"
 #include "backends/registry.h"
 #include "core/error.h"
 #include "core/progress.h"
-#include "filters/render/store_scene.h"
+#include "filters/render/store_view.h"
 #include "formats/image/exr_image.h"
 #include "formats/image/png_image.h"
-#include "formats/vtk_xml/vtp_polyline_reader.h"
+#include "scene/colorbar.h"
 #include "tools/granary/cli_values.h"
 #include "tools/granary/command_table.h"
 #include "tools/granary/render_command.h"
@@ -40,13 +38,26 @@ void write_image(const std::string& path, const render::Framebuffer& fb) {
     }
 }
 
-// The default view: from the front, to the left and above, z up; fitted to the bounds.
-render::Camera default_camera(const render::Bounds& bounds, int width, int height) {
-    render::Camera c;
-    c.look_at = bounds.empty() ? glm::vec3(0.0f) : bounds.center();
-    c.eye = c.look_at + glm::vec3(-0.55f, -1.0f, 0.6f);
-    c.up = {0.0f, 0.0f, 1.0f};
-    return render::fit_camera(c, bounds, width, height);
+// The options of the view as typed, parsed; the defaults are the view's to choose.
+filters::ViewOptions view_options(const RenderRequest& r) {
+    filters::ViewOptions o;
+    o.color_by = r.color_by;
+    o.colormap = r.colormap;
+    if (!r.range.empty()) {
+        o.color_range = parse_float_pair(r.range, "--range");
+    }
+    o.opacity_by = r.opacity_by;
+    std::tie(o.opacity_lo, o.opacity_hi) = parse_float_pair(r.opacity, "--opacity");
+    if (!r.opacity_range.empty()) {
+        o.opacity_range = parse_float_pair(r.opacity_range, "--opacity-range");
+    }
+    o.surfaces = r.surfaces == "on";
+    o.surface_opacity = r.surface_opacity;
+    o.radius = r.radius;
+    o.pathlines = r.pathlines;
+    o.pathlines_color_by = r.pathlines_color_by;
+    o.tube_radius = r.tube_radius;
+    return o;
 }
 
 }  // namespace
@@ -69,55 +80,9 @@ int run_render(const RenderRequest& r) {
         throw ValueError(fmt::format("--step {} is out of range: the store has {} steps", r.step,
                                      store.step_count()));
     }
-    (void)render::ColorMap::named(r.colormap);  // a bad name fails before any work
     auto renderer = render::create_renderer(r.backend);
-
-    filters::StoreSceneRequest q;
-    q.color_by = r.color_by;
-    if (q.color_by.empty()) {
-        const auto names = store.attribute_names({});
-        if (std::find(names.begin(), names.end(), "velocity") != names.end()) {
-            q.color_by = "velocity";
-        }
-    }
-    // "type" names the particle type whatever the exporter called it.
-    if (q.color_by == "type") {
-        const auto names = store.attribute_names({});
-        for (const char* alias : {"type", "material", "particle_type", "species"}) {
-            if (std::find(names.begin(), names.end(), alias) != names.end()) {
-                q.color_by = alias;
-                break;
-            }
-        }
-    }
-    q.colormap = r.colormap;
-    q.opacity_by = r.opacity_by;
-    std::tie(q.opacity_lo, q.opacity_hi) = parse_float_pair(r.opacity, "--opacity");
-    if (!r.opacity_range.empty()) {
-        q.opacity_range = parse_float_pair(r.opacity_range, "--opacity-range");
-    }
-    q.surfaces = r.surfaces == "on";
-    q.surface_opacity = r.surface_opacity;
-    q.radius = r.radius;
-    // One colour range for every frame, so that a sequence can be compared frame to frame.
-    if (!r.range.empty()) {
-        q.color_range = parse_float_pair(r.range, "--range");
-    } else if (!q.color_by.empty()) {
-        float lo = std::numeric_limits<float>::infinity();
-        float hi = -lo;
-        for (std::size_t s = first; s <= last; ++s) {
-            const auto p = store.read_step(s, {q.color_by});
-            const auto rs =
-                filters::finite_range(filters::particle_scalar(store, p, {q.color_by}, q.color_by));
-            lo = std::min(lo, rs.first);
-            hi = std::max(hi, rs.second);
-        }
-        q.color_range = std::pair{lo, hi};
-    }
-    std::optional<vtk_xml::Polylines> lines;
-    if (!r.pathlines.empty()) {
-        lines = vtk_xml::read_vtp_polylines(r.pathlines, r.pathlines_color_by);
-    }
+    const filters::StoreView view(store, view_options(r), first, last);
+    const auto& q = view.request();
     render::RenderSettings settings;
     settings.width = r.width;
     settings.height = r.height;
@@ -134,45 +99,9 @@ int run_render(const RenderRequest& r) {
     std::size_t particles = 0;
     std::size_t meshes = 0;
     for (std::size_t s = first; s <= last; ++s) {
-        q.step = s;
-        auto scene = filters::scene_from_store(store, q);
-        if (lines) {
-            render::TubeSet tubes;
-            tubes.name = "pathlines";
-            tubes.points.resize(lines->xyz.size() / 3);
-            for (std::size_t i = 0; i < tubes.points.size(); ++i) {
-                tubes.points[i] = {lines->xyz[3 * i], lines->xyz[3 * i + 1], lines->xyz[3 * i + 2]};
-            }
-            tubes.line_starts = lines->line_starts;
-            float radius = r.tube_radius;
-            if (radius <= 0.0f && !scene.particles.empty()) {
-                std::vector<float> radii;
-                for (const auto& sp : scene.particles[0].spheres) {
-                    radii.push_back(sp.w);
-                }
-                std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
-                radius = 0.5f * radii[radii.size() / 2];
-            }
-            tubes.radius = radius > 0.0f ? radius : 0.002f * scene.bounds().diagonal();
-            if (!lines->values.empty()) {
-                tubes.coloring.scalar = lines->values;
-                const auto range = filters::finite_range(lines->values);
-                tubes.coloring.mapping = {"plasma", range.first, range.second};
-            } else {
-                tubes.coloring.color = {0.9f, 0.25f, 0.1f};
-            }
-            scene.tubes.push_back(std::move(tubes));
-        }
+        auto scene = view.scene(s);
         if (!camera) {  // fixed for the whole sequence: chosen on its first frame
-            if (!r.camera.empty()) {
-                camera = render::read_camera_file(r.camera);
-                if (camera->auto_fit) {
-                    camera = render::fit_camera(*camera, scene.bounds(), r.width, r.height);
-                }
-            } else {
-                camera = default_camera(scene.bounds(), r.width, r.height);
-            }
-            camera->auto_fit = false;  // as used: a saved camera reproduces this view
+            camera = filters::choose_camera(r.camera, scene.bounds(), r.width, r.height);
             if (!r.save_camera.empty()) {
                 render::write_camera_file(r.save_camera, *camera);
             }
@@ -209,7 +138,8 @@ int run_render(const RenderRequest& r) {
             "rendering\n",
             sequence ? frame_path(out, first) + " …" : r.output, frames.size(),
             frames.size() == 1 ? "" : "s", r.width, r.height, r.backend, r.quality, particles,
-            meshes, lines ? fmt::format(", {} pathlines", lines->line_count()) : "",
+            meshes,
+            view.pathline_count() > 0 ? fmt::format(", {} pathlines", view.pathline_count()) : "",
             render_seconds);
     }
     return kOk;

@@ -3,7 +3,7 @@
 // lights, background). Arrays are the caller's; `validate()` checks their sizes and values so a
 // backend never indexes past them.
 
-#include "backends/camera.h"
+#include "scene/camera.h"
 
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>

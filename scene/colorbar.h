@@ -4,8 +4,8 @@
 
 #include <string>
 
-#include "backends/colormap.h"
-#include "backends/framebuffer.h"
+#include "scene/colormap.h"
+#include "scene/framebuffer.h"
 
 namespace granary::render {
 

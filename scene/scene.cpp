@@ -1,7 +1,7 @@
-#include "backends/scene.h"
+#include "scene/scene.h"
 
-#include "backends/colormap.h"
 #include "core/error.h"
+#include "scene/colormap.h"
 
 #include <fmt/format.h>
 

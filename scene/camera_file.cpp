@@ -1,7 +1,7 @@
 // Camera files (schemas/camera.schema.json): a small JSON object a user can write by hand or
 // save from a view. Errors name the file and the JSON pointer of the member at fault.
 
-#include "backends/camera.h"
+#include "scene/camera.h"
 
 #include "core/error.h"
 #include "core/staged_file.h"

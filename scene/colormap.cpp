@@ -1,4 +1,4 @@
-#include "backends/colormap.h"
+#include "scene/colormap.h"
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>

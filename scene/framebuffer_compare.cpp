@@ -1,4 +1,4 @@
-#include "backends/framebuffer_compare.h"
+#include "scene/framebuffer_compare.h"
 
 #include <fmt/format.h>
 
@@ -6,8 +6,8 @@
 #include <cmath>
 #include <limits>
 
-#include "backends/colormap.h"
 #include "core/error.h"
+#include "scene/colormap.h"
 
 namespace granary::render {
 namespace {

@@ -1,4 +1,4 @@
-#include "backends/colorbar.h"
+#include "scene/colorbar.h"
 
 #include <fmt/format.h>
 

@@ -1,4 +1,4 @@
-#include "backends/camera.h"
+#include "scene/camera.h"
 
 #include "core/error.h"
 

@@ -1,6 +1,6 @@
 #pragma once
 // Colour maps from their published tables (sRGB entries), sampled the one way both backends
-// use (backends/README.md, "Colour maps").
+// use (scene/README.md, "Colour maps").
 
 #include <glm/vec3.hpp>
 

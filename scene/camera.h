@@ -1,5 +1,5 @@
 #pragma once
-// The camera every backend uses and the one way a pixel becomes a ray (backends/README.md,
+// The camera every backend uses and the one way a pixel becomes a ray (scene/README.md,
 // "Camera"), so that a rasteriser and a ray tracer see the same scene from the same place.
 
 #include <glm/vec3.hpp>

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "backends/framebuffer.h"
+#include "scene/framebuffer.h"
 
 namespace granary::render {
 

@@ -132,6 +132,18 @@ void StagedFile::close() {
     }
 }
 
+void StagedFile::reopen() {
+    if (fd_ >= 0) {
+        return;
+    }
+    fd_ = ::open(path_.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
+    if (fd_ < 0) {
+        const int error = errno;
+        throw IoError(fmt::format("cannot reopen '{}' (temporary for '{}'): {}", path_.string(),
+                                  target_.string(), std::strerror(error)));
+    }
+}
+
 void StagedFile::commit() {
     require_open();
     flush_buffer();

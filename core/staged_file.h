@@ -37,6 +37,9 @@ class StagedFile {
     /// Flushes and closes, without fsync (a file that is read back, never committed); throws
     /// IoError if the data did not reach the file.
     void close();
+    /// Opens the file again after close(), so that commit() can flush and rename it once a
+    /// library that writes files by name (OpenVDB) has written it.
+    void reopen();
     /// Flushes, fsyncs, closes, renames the file to the target name (replacing what is there)
     /// and fsyncs the folder: when this returns the target is on disk. Inside a folder that a
     /// StagedDirectory is filling, only renames: that folder's commit flushes it.

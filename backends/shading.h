@@ -60,6 +60,21 @@ inline glm::vec3 interpolated_color(const Coloring& coloring, const ColorMap* ma
     return coloring.color;
 }
 
+/// Linear RGB of triangle `t` of `mesh` at its barycentric coordinates (u, v) (the point
+/// (1 - u - v) a + u b + v c of the triangle's vertices a, b, c): with per-vertex scalars, the
+/// scalar interpolated the same way and mapped after; otherwise the triangle's colour. `map`
+/// may be null when the mesh has no scalar.
+inline glm::vec3 mesh_color(const TriangleMesh& mesh, const ColorMap* map, std::size_t t, float u,
+                            float v) {
+    if (mesh.vertex_scalar.empty()) {
+        return item_color(mesh.coloring, map, t);
+    }
+    const glm::uvec3& tri = mesh.triangles[t];
+    const float s = (1.0f - u - v) * mesh.vertex_scalar[tri.x] + u * mesh.vertex_scalar[tri.y] +
+                    v * mesh.vertex_scalar[tri.z];
+    return mapped_color(*map, mesh.coloring.mapping, s);
+}
+
 /// Opacity of a scalar through an opacity ramp, clamped to [0, 1].
 inline float mapped_opacity(const OpacityMapping& m, float value) {
     const float s = ramp(value, m.lo, m.hi);

@@ -45,6 +45,17 @@ void check_count(const std::string& element, std::string_view what, std::size_t 
     }
 }
 
+void check_mapping(const std::string& element, const ColorMapping& m) {
+    if (!std::isfinite(m.lo) || !std::isfinite(m.hi)) {
+        fail(element, fmt::format("colour map range [{}, {}] is not finite", m.lo, m.hi));
+    }
+    try {
+        (void)ColorMap::named(m.colormap);
+    } catch (const ValueError& e) {
+        fail(element, e.what());
+    }
+}
+
 void check_coloring(const std::string& element, const Coloring& c, std::size_t n,
                     std::string_view item) {
     if (!finite(c.color)) {
@@ -65,15 +76,7 @@ void check_coloring(const std::string& element, const Coloring& c, std::size_t n
         }
     }
     if (!c.scalar.empty()) {
-        if (!std::isfinite(c.mapping.lo) || !std::isfinite(c.mapping.hi)) {
-            fail(element, fmt::format("colour map range [{}, {}] is not finite", c.mapping.lo,
-                                      c.mapping.hi));
-        }
-        try {
-            (void)ColorMap::named(c.mapping.colormap);
-        } catch (const ValueError& e) {
-            fail(element, e.what());
-        }
+        check_mapping(element, c.mapping);
     }
 }
 
@@ -133,6 +136,16 @@ void check_mesh(const TriangleMesh& m, const std::string& element) {
         }
     }
     check_coloring(element, m.coloring, m.triangles.size(), "triangle");
+    if (!m.vertex_scalar.empty()) {
+        if (m.vertex_scalar.size() != nv) {
+            fail(element, fmt::format("{} vertex scalar values for {} vertices",
+                                      m.vertex_scalar.size(), nv));
+        }
+        if (!m.coloring.colors.empty() || !m.coloring.scalar.empty()) {
+            fail(element, "both per-vertex scalars and per-triangle colouring are given; use one");
+        }
+        check_mapping(element, m.coloring.mapping);
+    }
     if (!unit_interval(m.opacity)) {
         fail(element, fmt::format("opacity {} is outside [0, 1]", m.opacity));
     }

@@ -65,7 +65,14 @@ struct TriangleMesh {
     std::vector<glm::uvec3> triangles;
     /// Per triangle (colors, scalar) or one colour.
     Coloring coloring;
+    /// Per vertex, else empty: a scalar interpolated over each triangle and mapped per pixel
+    /// through `coloring.mapping` (scene/README.md, "Colour"); excludes coloring's arrays.
+    std::vector<float> vertex_scalar;
     float opacity = 1.0f;
+    /// The colour map of a scalar in use (per triangle or per vertex).
+    [[nodiscard]] bool scalar_colored() const {
+        return !coloring.scalar.empty() || !vertex_scalar.empty();
+    }
     void validate() const;
 };
 

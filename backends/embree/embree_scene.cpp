@@ -221,7 +221,8 @@ EmbreeScene::EmbreeScene(const Device& device, const Scene& scene) : source_(sce
             e.kind = Kind::mesh;
             e.object = scene.object_of_mesh(i);
             e.mesh = &m;
-            e.colormap = colormap_of(m.coloring);
+            e.colormap =
+                m.scalar_colored() ? &ColorMap::named(m.coloring.mapping.colormap) : nullptr;
             e.translucent = m.opacity < 1.0f;
             if (!m.triangles.empty()) {
                 attach(mesh_geometry(device, m), e, m.opacity > 0.0f,
@@ -274,7 +275,7 @@ Surface EmbreeScene::surface(const RTCRayHit& rh) const {
         }
         case Kind::mesh:
             n = glm::vec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
-            s.base = shading::item_color(e.mesh->coloring, e.colormap, prim);
+            s.base = shading::mesh_color(*e.mesh, e.colormap, prim, rh.hit.u, rh.hit.v);
             s.id = prim;
             break;
         case Kind::tubes: {

@@ -51,8 +51,13 @@ struct FrameBlock {
 struct GpuMesh {
     Buffer vertices;
     Buffer elements;
-    Buffer triangle_data;  // normal, colour per triangle
+    Buffer triangle_data;   // normal, colour per triangle
+    Buffer vertex_scalars;  // per vertex, when the mesh has them (attribute 1)
     gl::VertexArray vertex_array;
+    // Per-vertex scalar colouring: interpolated by the rasteriser, mapped per fragment.
+    bool vertex_scalar = false;
+    std::string colormap;
+    float lo = 0.0f, hi = 1.0f;
     std::size_t triangles = 0;
     float opacity = 1.0f;
     std::vector<glm::vec3> centroids;  // for sorting when translucent
@@ -272,6 +277,15 @@ struct OpenGLRenderer::Impl {
         }
         glBindTextureUnit(3, it->second.texels.get());
         uniform(program, "u_colormap_entries", colormap_entries[name]);
+    }
+
+    // Per-vertex scalars through the mesh's colour map, or the triangles' colours.
+    void mesh_color_uniforms(GLuint program, const GpuMesh& g) {
+        uniform(program, "u_vertex_scalar", g.vertex_scalar ? 1 : 0);
+        if (g.vertex_scalar) {
+            uniform(program, "u_range", glm::vec2(g.lo, g.hi));
+            bind_colormap(program, g.colormap);
+        }
     }
 
     void resize_targets(int w, int h) {
@@ -565,6 +579,7 @@ struct OpenGLRenderer::Impl {
             uniform(mesh_program.get(), "u_object",
                     static_cast<unsigned>(scene->object_of_mesh(m)));
             uniform(mesh_program.get(), "u_sorted", 0);
+            mesh_color_uniforms(mesh_program.get(), g);
             glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, g.triangle_data.get());
             glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, dummy.get());
             glVertexArrayElementBuffer(g.vertex_array.get(), g.elements.get());
@@ -750,6 +765,7 @@ struct OpenGLRenderer::Impl {
                 uniform(p, "u_sorted", 1);
                 uniform(p, "u_order_first", static_cast<unsigned>(first));
                 uniform(p, "u_mesh_opacity", g.opacity);
+                mesh_color_uniforms(p, g);
                 glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, g.triangle_data.get());
                 glVertexArrayElementBuffer(g.vertex_array.get(), sorted_elements.get());
                 glBindVertexArray(g.vertex_array.get());
@@ -920,6 +936,10 @@ void OpenGLRenderer::set_scene(const Scene& scene) {
         g.triangles = mesh.triangles.size();
         g.opacity = mesh.opacity;
         g.indices = mesh.triangles;
+        g.vertex_scalar = !mesh.vertex_scalar.empty();
+        g.colormap = mesh.coloring.mapping.colormap;
+        g.lo = mesh.coloring.mapping.lo;
+        g.hi = mesh.coloring.mapping.hi;
         const ColorMap* map = mesh.coloring.scalar.empty()
                                   ? nullptr
                                   : &ColorMap::named(mesh.coloring.mapping.colormap);
@@ -950,6 +970,15 @@ void OpenGLRenderer::set_scene(const Scene& scene) {
         glEnableVertexArrayAttrib(vao, 0);
         glVertexArrayAttribFormat(vao, 0, 3, GL_FLOAT, GL_FALSE, 0);
         glVertexArrayAttribBinding(vao, 0, 0);
+        if (g.vertex_scalar) {
+            g.vertex_scalars = gl::make_buffer(mesh.vertex_scalar.size() * sizeof(float),
+                                               mesh.vertex_scalar.data());
+            g.gpu_bytes += mesh.vertex_scalar.size() * sizeof(float);
+            glVertexArrayVertexBuffer(vao, 1, g.vertex_scalars.get(), 0, sizeof(float));
+            glEnableVertexArrayAttrib(vao, 1);
+            glVertexArrayAttribFormat(vao, 1, 1, GL_FLOAT, GL_FALSE, 0);
+            glVertexArrayAttribBinding(vao, 1, 1);
+        }
         m.meshes.push_back(std::move(g));
     }
     for (const auto& set : scene.tubes) {

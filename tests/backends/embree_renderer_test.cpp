@@ -357,6 +357,43 @@ TEST(EmbreeRenderer, PerspectiveShadingWithDefaultLightsAndAColourMap) {
 
 // ---- (e) meshes and tubes ----
 
+TEST(EmbreeRenderer, VertexScalarsInterpolateThenMapPerPixel) {
+    // A linear field s = x + 2y on the plane z = 0, given at the vertices of two large
+    // triangles: wherever a pixel's ray meets the plane, the colour is the colour map of the
+    // analytic value there (mapping the vertices and interpolating colours would differ inside
+    // each triangle, where turbo bends).
+    Scene scene;
+    TriangleMesh plane;
+    add_quad(plane, -3, -3, 3, 3, 0);
+    for (const glm::vec3& v : plane.vertices) {
+        plane.vertex_scalar.push_back(v.x + 2 * v.y);
+    }
+    plane.coloring.mapping = {"turbo", -6.0f, 6.0f};
+    scene.meshes.push_back(plane);
+    const Camera camera = perspective_view();
+    const Framebuffer fb = render(scene, camera, settings());
+    const DFrame f = dframe(camera, kSize, kSize);
+    const ColorMap& turbo = ColorMap::named("turbo");
+    int checked = 0;
+    for (int y = 50; y < kSize; y += 7) {
+        for (int x = 3; x < kSize; x += 9) {
+            const DRay ray = pixel_ray(f, kSize, kSize, x, y);
+            const double t = -ray.origin.z / ray.dir.z;
+            const glm::dvec3 p = ray.origin + t * ray.dir;
+            if (t <= 0 || std::abs(p.x) > 2.9 || std::abs(p.y) > 2.9) {
+                continue;
+            }
+            const double value = p.x + 2 * p.y;
+            const glm::dvec3 base(turbo.sample_linear(static_cast<float>((value + 6) / 12)));
+            expect_rgb_near(rgb_at(fb, x, y),
+                            expected_shade(base, {0, 0, 1}, ray.dir, f, scene.lights), 2e-4,
+                            "pixel " + std::to_string(x) + "," + std::to_string(y));
+            ++checked;
+        }
+    }
+    EXPECT_GT(checked, 40);
+}
+
 TEST(EmbreeRenderer, MeshTrianglesAndTubeLinesAreIdentified) {
     Scene scene;
     scene.particles.push_back(batch({{0, -1.5f, 0, 0.2f}}));

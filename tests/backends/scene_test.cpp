@@ -129,6 +129,29 @@ TEST(SceneValidate, MeshAndTubeErrorsNameTheElement) {
     EXPECT_THAT(validate_error(t), HasSubstr("2 scalar values for 3 points"));
 }
 
+TEST(SceneValidate, VertexScalarsNeedOnePerVertexAndNoOtherColouring) {
+    Scene s;
+    TriangleMesh m;
+    m.name = "slice";
+    m.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+    m.triangles = {{0, 1, 2}};
+    m.vertex_scalar = {0.0f, 1.0f, 2.0f};
+    s.meshes.push_back(m);
+    EXPECT_EQ(validate_error(s), "");
+    EXPECT_TRUE(s.meshes[0].scalar_colored());
+    s.meshes[0].vertex_scalar.pop_back();
+    EXPECT_THAT(validate_error(s), AllOf(HasSubstr("mesh 0 'slice'"),
+                                         HasSubstr("2 vertex scalar values for 3 vertices")));
+    s.meshes[0].vertex_scalar = {0.0f, 1.0f, 2.0f};
+    s.meshes[0].coloring.scalar = {5.0f};
+    EXPECT_THAT(validate_error(s), HasSubstr("both per-vertex scalars and per-triangle colouring"));
+    s.meshes[0].coloring.scalar.clear();
+    s.meshes[0].coloring.mapping.colormap = "nope";
+    EXPECT_THAT(validate_error(s), HasSubstr("nope"));
+    s.meshes[0].coloring.mapping = {"viridis", 0.0f, std::numeric_limits<float>::infinity()};
+    EXPECT_THAT(validate_error(s), HasSubstr("is not finite"));
+}
+
 TEST(SceneValidate, ElementValidateNamesKindAndName) {
     ParticleBatch b;
     b.name = "fines";

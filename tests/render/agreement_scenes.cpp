@@ -854,8 +854,16 @@ AgreementReport judge_agreement(const AgreementScene& scene, const std::string& 
         thresholds = {1.0, kInf, -kInf, 1.0};
     }
     r.compare = render::compare_framebuffers(reference, rendered, thresholds);
-    const auto mask = dilate(ambiguous_pixels(scene.scene, scene.camera, scene.width, scene.height),
-                             scene.width, scene.height, kAmbiguityDilation);
+    // The mask does not model tubes: scenes with them are judged exactly, with no pixel masked.
+    if (!scene.scene.tubes.empty() && level == AgreementLevel::impostor) {
+        throw ValueError(
+            fmt::format("scene '{}' has tubes: judge it at the exact level", scene.name));
+    }
+    const auto mask =
+        scene.scene.tubes.empty()
+            ? dilate(ambiguous_pixels(scene.scene, scene.camera, scene.width, scene.height),
+                     scene.width, scene.height, kAmbiguityDilation)
+            : std::vector<std::uint8_t>(reference.object.size(), 0);
     r.ambiguous = static_cast<std::size_t>(std::count(mask.begin(), mask.end(), 1));
     r.masked = masked_id_agreement(reference, rendered, mask);
     if (level == AgreementLevel::exact) {

@@ -32,6 +32,10 @@ std::vector<AgreementScene> agreement_scenes();
 AgreementScene agreement_scene(const std::string& name);
 /// The names of agreement_scenes(), in order (cheap: builds nothing).
 std::vector<std::string> agreement_scene_names();
+/// The continuum-overlay scene (agreement_overlay_scene.cpp): a slice mesh with per-vertex
+/// scalars, contour and stream tubes, a closed surface, particles. Judged at the exact level
+/// only: the ambiguity mask does not model tubes.
+AgreementScene continuum_overlay_scene();
 
 /// Per pixel (row 0 top, index y * width + x), 1 where the pixel-centre ray is ambiguous for
 /// impostors without depth correction: two drawn items (spheres of opacity > 0 as entry-exit

@@ -11,5 +11,6 @@ if(TARGET granary_embree)
         LIBS granary_backends granary_generate granary_image granary_test_support)
     granary_add_test(backend_agreement_test LABELS unit LOADS_MESA
         SOURCES render/backend_agreement_test.cpp render/agreement_scenes.cpp
+            render/agreement_overlay_scene.cpp
         LIBS granary_backends granary_generate granary_image granary_test_support)
 endif()

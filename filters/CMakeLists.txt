@@ -26,3 +26,9 @@ target_include_directories(granary_store_view PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(granary_store_view PUBLIC granary_store_scene granary_vtp_reader
     granary_scene PRIVATE granary_core)
 granary_target_warnings(granary_store_view)
+
+# The continuum (filters/continuum/README.md): each piece declares its library in its own file.
+include(${CMAKE_CURRENT_LIST_DIR}/continuum/coarse_grain.cmake OPTIONAL)
+include(${CMAKE_CURRENT_LIST_DIR}/continuum/geometry.cmake OPTIONAL)
+include(${CMAKE_CURRENT_LIST_DIR}/continuum/streamlines.cmake OPTIONAL)
+include(${CMAKE_CURRENT_LIST_DIR}/continuum/fluid.cmake OPTIONAL)

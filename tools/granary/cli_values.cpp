@@ -1,5 +1,7 @@
 #include "tools/granary/cli_values.h"
 
+#include <filesystem>
+
 #include <fmt/format.h>
 
 #include <charconv>
@@ -43,6 +45,30 @@ std::pair<float, float> parse_float_pair(std::string_view text, std::string_view
     }
     return {parse_number<float>(text.substr(0, colon), what),
             parse_number<float>(text.substr(colon + 1), what)};
+}
+
+std::array<double, 6> parse_box(std::string_view text, std::string_view what) {
+    const auto numbers = split(text, ',');
+    if (numbers.size() != 6) {
+        throw ValueError(fmt::format("{} '{}': a box is six numbers x0,y0,z0,x1,y1,z1", what,
+                                     text));
+    }
+    std::array<double, 6> box{};
+    for (std::size_t i = 0; i < 6; ++i) {
+        box[i] = parse_number<double>(numbers[i], what);
+    }
+    for (std::size_t a = 0; a < 3; ++a) {
+        if (box[a] > box[a + 3]) {
+            std::swap(box[a], box[a + 3]);
+        }
+    }
+    return box;
+}
+
+std::string sequence_path(const std::string& out, std::size_t step) {
+    const std::filesystem::path path = out;
+    auto name = path.stem().string() + fmt::format("_{:04d}", step) + path.extension().string();
+    return (path.parent_path() / name).string();
 }
 
 StepSpan parse_step_span(std::string_view text) {

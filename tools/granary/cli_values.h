@@ -2,6 +2,7 @@
 // Numbers, lists and step ranges typed on the command line, parsed once for every subcommand.
 // Errors are ValueErrors naming the option and the word that was not understood.
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -34,5 +35,11 @@ struct StepSpan {
 };
 
 StepSpan parse_step_span(std::string_view text);
+
+/// "x0,y0,z0,x1,y1,z1" as min x y z, max x y z (each axis' ends put in order).
+std::array<double, 6> parse_box(std::string_view text, std::string_view what);
+
+/// The file of `step` in a sequence written to `out`: frame.png → frame_0012.png.
+std::string sequence_path(const std::string& out, std::size_t step);
 
 }  // namespace granary::cli

@@ -34,19 +34,7 @@ void parse_select(const std::string& text, filters::PathlineRequest& r) {
     if (text.rfind(prefix, 0) != 0 || at == std::string::npos) {
         throw ValueError(fmt::format("--select '{}': expected box:x0,y0,z0,x1,y1,z1@STEP", text));
     }
-    const auto numbers = split(text.substr(prefix.size(), at - prefix.size()), ',');
-    if (numbers.size() != 6) {
-        throw ValueError(fmt::format("--select '{}': a box needs six numbers", text));
-    }
-    store::Box box{};
-    for (std::size_t i = 0; i < 6; ++i) {
-        box[i] = parse_number<double>(numbers[i], "--select");
-    }
-    for (int a = 0; a < 3; ++a) {
-        if (box[a] > box[a + 3]) {
-            std::swap(box[a], box[a + 3]);
-        }
-    }
+    const auto box = parse_box(text.substr(prefix.size(), at - prefix.size()), "--select");
     r.select_box = box;
     r.select_step = parse_number<std::uint64_t>(text.substr(at + 1), "--select step");
 }

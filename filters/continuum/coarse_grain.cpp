@@ -1,0 +1,458 @@
+// Coarse-graining, gathered per output leaf: particles are binned into leaf-sized cells; each
+// leaf that some particle's cut-off ball reaches sums, over the particles of the cells around
+// it, the channels of cg_channels.h into 512 local voxel sums, then finishes its fields. Leaves
+// are disjoint, so threads never share a voxel and no lock is needed.
+#include "filters/continuum/coarse_grain.h"
+
+#include <fmt/format.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <unordered_map>
+
+#include "core/error.h"
+#include "filters/continuum/cg_channels.h"
+
+namespace granary::continuum {
+namespace {
+
+using grid::Coord;
+using grid::kLeafDim;
+using grid::kLeafVoxels;
+
+struct FieldName {
+    const char* name;
+    Field field;
+};
+constexpr std::array<FieldName, 9> kFieldNames{{
+    {"number_density", Field::number_density},
+    {"density", Field::density},
+    {"solid_fraction", Field::solid_fraction},
+    {"momentum", Field::momentum},
+    {"velocity", Field::velocity},
+    {"granular_temperature", Field::granular_temperature},
+    {"kinetic_stress", Field::kinetic_stress},
+    {"kinetic_pressure", Field::kinetic_pressure},
+    {"angular_velocity", Field::angular_velocity},
+}};
+
+std::string trim(std::string s) {
+    const auto a = s.find_first_not_of(" \t");
+    const auto b = s.find_last_not_of(" \t");
+    return a == std::string::npos ? std::string{} : s.substr(a, b - a + 1);
+}
+
+FieldRequest parse_field(const std::string& entry) {
+    if (entry.rfind("mean:", 0) == 0 && entry.size() > 5) {
+        return {.field = Field::mean_attribute, .attribute = entry.substr(5)};
+    }
+    for (const auto& f : kFieldNames) {
+        if (entry == f.name) {
+            return {.field = f.field, .attribute = {}};
+        }
+    }
+    std::vector<std::string> valid;
+    for (const auto& f : kFieldNames) {
+        valid.emplace_back(f.name);
+    }
+    valid.emplace_back("mean:ATTRIBUTE");
+    throw ValueError(fmt::format("unknown field '{}'; the fields are: {}", entry,
+                                 fmt::join(valid, ", ")));
+}
+
+}  // namespace
+
+double GaussianKernel::normalisation() const {
+    const double c = cutoff;
+    const double ball = std::erf(c / std::numbers::sqrt2) -
+                        std::sqrt(2.0 / std::numbers::pi) * c * std::exp(-0.5 * c * c);
+    return std::pow(2.0 * std::numbers::pi * width * width, 1.5) * ball;
+}
+
+double GaussianKernel::operator()(double r_squared) const {
+    const double reach_squared = reach() * reach();
+    if (r_squared >= reach_squared) {
+        return 0.0;
+    }
+    return std::exp(-0.5 * r_squared / (width * width)) / normalisation();
+}
+
+std::vector<FieldRequest> parse_fields(const std::string& list) {
+    std::vector<FieldRequest> out;
+    std::size_t start = 0;
+    while (start <= list.size()) {
+        const auto end = std::min(list.find(',', start), list.size());
+        const auto entry = trim(list.substr(start, end - start));
+        if (!entry.empty()) {
+            out.push_back(parse_field(entry));
+        }
+        start = end + 1;
+    }
+    if (out.empty()) {
+        throw ValueError(fmt::format("no fields in '{}'", list));
+    }
+    return out;
+}
+
+std::vector<std::string> grid_names(const std::vector<FieldRequest>& fields) {
+    std::vector<std::string> out;
+    for (const auto& f : fields) {
+        if (f.field == Field::mean_attribute) {
+            out.push_back("mean:" + f.attribute);
+        } else if (f.field == Field::kinetic_stress) {
+            for (const char* s : {"xx", "yy", "zz", "xy", "xz", "yz"}) {
+                out.push_back(std::string("kinetic_stress_") + s);
+            }
+        } else {
+            out.emplace_back(std::find_if(kFieldNames.begin(), kFieldNames.end(), [&](auto& n) {
+                                 return n.field == f.field;
+                             })->name);
+        }
+    }
+    return out;
+}
+
+}  // namespace granary::continuum
+
+namespace granary::continuum {
+namespace {
+
+// Leaf origins are multiples of 8: 21 bits per axis after the shift (as LeafTopology packs).
+std::uint64_t cell_key(const Coord& o) {
+    const auto axis = [](std::int32_t v) {
+        return static_cast<std::uint64_t>(static_cast<std::uint32_t>(v >> grid::kLeafLog2)) &
+               0x1FFFFF;
+    };
+    return (axis(o[0]) << 42) | (axis(o[1]) << 21) | axis(o[2]);
+}
+
+// What every leaf's gather reads: the particles, their channels and weights, the cells.
+struct Gather {
+    const CgParticles* particles = nullptr;
+    int channels = 0;
+    std::vector<double> q;      // particle channels, particle-major
+    std::vector<double> scale;  // per particle: 1/Z, or its discrete renormalisation
+    double h = 0.0;
+    double reach = 0.0;
+    double inv_two_w2 = 0.0;
+    std::array<std::int32_t, 3> box_lo{};
+    std::array<std::int32_t, 3> box_hi{};
+    int reach_leaves = 1;
+    std::vector<std::uint32_t> order;  // particles sorted by cell
+    std::unordered_map<std::uint64_t, std::pair<std::uint32_t, std::uint32_t>> cells;
+    std::vector<Coord> cell_origins;
+};
+
+// The voxel index range a particle reaches along one axis, clipped to [lo, hi].
+std::array<std::int32_t, 2> reach_range(const Gather& g, double x, std::int32_t lo,
+                                        std::int32_t hi) {
+    const auto first = static_cast<std::int32_t>(std::ceil((x - g.reach) / g.h));
+    const auto last = static_cast<std::int32_t>(std::floor((x + g.reach) / g.h));
+    return {std::max(first, lo), std::min(last, hi)};
+}
+
+// One particle's weights along one axis: squared distance and Gaussian factor per voxel.
+struct AxisWeights {
+    std::array<std::int32_t, 2> range{};
+    std::array<double, 64> d2{};
+    std::array<double, 64> e{};
+};
+
+void axis_weights(const Gather& g, double x, AxisWeights& w) {
+    for (std::int32_t t = w.range[0]; t <= w.range[1]; ++t) {
+        const double d = t * g.h - x;
+        w.d2[t - w.range[0]] = d * d;
+        w.e[t - w.range[0]] = std::exp(-d * d * g.inv_two_w2);
+    }
+}
+
+// Adds particle i's weighted channels to the voxels of the leaf at `o` it reaches.
+void deposit(const Gather& g, std::size_t i, const Coord& o, double* sums, grid::ActiveMask& mask) {
+    std::array<AxisWeights, 3> w;
+    for (int a = 0; a < 3; ++a) {
+        w[a].range = reach_range(g, g.particles->position[3 * i + a],
+                                 std::max(o[a], g.box_lo[a]), std::min(o[a] + kLeafDim - 1, g.box_hi[a]));
+        if (w[a].range[0] > w[a].range[1]) {
+            return;
+        }
+        axis_weights(g, g.particles->position[3 * i + a], w[a]);
+    }
+    const double r2 = g.reach * g.reach;
+    const double* q = &g.q[i * static_cast<std::size_t>(g.channels)];
+    for (std::int32_t x = w[0].range[0]; x <= w[0].range[1]; ++x) {
+        const int ix = x - w[0].range[0];
+        for (std::int32_t y = w[1].range[0]; y <= w[1].range[1]; ++y) {
+            const int iy = y - w[1].range[0];
+            const double rxy = w[0].d2[ix] + w[1].d2[iy];
+            if (rxy >= r2) {
+                continue;
+            }
+            const double wxy = g.scale[i] * w[0].e[ix] * w[1].e[iy];
+            for (std::int32_t z = w[2].range[0]; z <= w[2].range[1]; ++z) {
+                const int iz = z - w[2].range[0];
+                if (rxy + w[2].d2[iz] >= r2) {
+                    continue;
+                }
+                const double weight = wxy * w[2].e[iz];
+                const int offset = grid::leaf_offset(x, y, z);
+                mask.set(offset);
+                double* s = sums + static_cast<std::size_t>(offset) * g.channels;
+                for (int c = 0; c < g.channels; ++c) {
+                    s[c] += weight * q[c];
+                }
+            }
+        }
+    }
+}
+
+// The sum of particle i's kernel factors over every voxel centre in its ball (for --conserve).
+double discrete_weight(const Gather& g, std::size_t i) {
+    constexpr std::int32_t kUnbounded = std::numeric_limits<std::int32_t>::max() / 2;
+    std::array<AxisWeights, 3> w;
+    for (int a = 0; a < 3; ++a) {
+        const double x = g.particles->position[3 * i + a];
+        w[a].range = reach_range(g, x, -kUnbounded, kUnbounded);
+        if (w[a].range[1] - w[a].range[0] >= 64) {
+            throw ValueError("the cut-off reaches more than 64 voxels: raise the voxel size");
+        }
+        axis_weights(g, x, w[a]);
+    }
+    double sum = 0.0;
+    const double r2 = g.reach * g.reach;
+    for (int ix = 0; ix <= w[0].range[1] - w[0].range[0]; ++ix) {
+        for (int iy = 0; iy <= w[1].range[1] - w[1].range[0]; ++iy) {
+            for (int iz = 0; iz <= w[2].range[1] - w[2].range[0]; ++iz) {
+                if (w[0].d2[ix] + w[1].d2[iy] + w[2].d2[iz] < r2) {
+                    sum += w[0].e[ix] * w[1].e[iy] * w[2].e[iz];
+                }
+            }
+        }
+    }
+    return sum;
+}
+
+}  // namespace
+}  // namespace granary::continuum
+
+namespace granary::continuum {
+namespace {
+
+constexpr double kMaxIndex = 1 << 22;  // voxel indices stay well inside the 21-bit leaf keys
+
+Coord leaf_of_particle(const Gather& g, std::size_t i) {
+    Coord v{};
+    for (int a = 0; a < 3; ++a) {
+        const double u = g.particles->position[3 * i + a] / g.h;
+        if (!(std::abs(u) < kMaxIndex)) {
+            throw ValueError(fmt::format("particle {} at {} is outside the voxel index range "
+                                         "(±{} voxels of {} m): raise the voxel size", i,
+                                         g.particles->position[3 * i + a], kMaxIndex, g.h));
+        }
+        v[a] = static_cast<std::int32_t>(std::lround(u));
+    }
+    return grid::leaf_origin(v[0], v[1], v[2]);
+}
+
+// Sorts the particles by the leaf-sized cell of their nearest voxel.
+void bin_particles(Gather& g) {
+    const std::size_t n = g.particles->count();
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(n);
+    std::vector<Coord> origin(n);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const auto& r) {
+        for (std::size_t i = r.begin(); i < r.end(); ++i) {
+            origin[i] = leaf_of_particle(g, i);
+            keyed[i] = {cell_key(origin[i]), static_cast<std::uint32_t>(i)};
+        }
+    });
+    tbb::parallel_sort(keyed.begin(), keyed.end());
+    g.order.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+        g.order[k] = keyed[k].second;
+        if (k == 0 || keyed[k].first != keyed[k - 1].first) {
+            g.cells.emplace(keyed[k].first, std::pair<std::uint32_t, std::uint32_t>(
+                                                static_cast<std::uint32_t>(k), 0));
+            g.cell_origins.push_back(origin[keyed[k].second]);
+        }
+        g.cells[keyed[k].first].second = static_cast<std::uint32_t>(k + 1);
+    }
+}
+
+bool leaf_meets_box(const Gather& g, const Coord& o) {
+    for (int a = 0; a < 3; ++a) {
+        if (o[a] + kLeafDim - 1 < g.box_lo[a] || o[a] > g.box_hi[a]) {
+            return false;
+        }
+    }
+    return true;
+}
+
+// Every leaf within reach of an occupied cell (and meeting the box), sorted.
+std::vector<Coord> candidate_leaves(const Gather& g) {
+    std::vector<Coord> out;
+    const int l = g.reach_leaves;
+    for (const auto& c : g.cell_origins) {
+        for (int dx = -l; dx <= l; ++dx) {
+            for (int dy = -l; dy <= l; ++dy) {
+                for (int dz = -l; dz <= l; ++dz) {
+                    const Coord o{c[0] + dx * kLeafDim, c[1] + dy * kLeafDim, c[2] + dz * kLeafDim};
+                    if (leaf_meets_box(g, o)) {
+                        out.push_back(o);
+                    }
+                }
+            }
+        }
+    }
+    tbb::parallel_sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+}
+
+// The channel sums of one leaf over the particles of the cells around it.
+void gather_leaf(const Gather& g, const Coord& o, std::vector<double>& sums,
+                 grid::ActiveMask& mask) {
+    std::fill(sums.begin(), sums.end(), 0.0);
+    const int l = g.reach_leaves;
+    for (int dx = -l; dx <= l; ++dx) {
+        for (int dy = -l; dy <= l; ++dy) {
+            for (int dz = -l; dz <= l; ++dz) {
+                const auto it = g.cells.find(
+                    cell_key({o[0] + dx * kLeafDim, o[1] + dy * kLeafDim, o[2] + dz * kLeafDim}));
+                if (it == g.cells.end()) {
+                    continue;
+                }
+                for (auto k = it->second.first; k < it->second.second; ++k) {
+                    deposit(g, g.order[k], o, sums.data(), mask);
+                }
+            }
+        }
+    }
+}
+
+void set_box(Gather& g, const CoarseGrainSettings& s) {
+    constexpr auto kFar = static_cast<std::int32_t>(kMaxIndex);
+    g.box_lo = {-kFar, -kFar, -kFar};
+    g.box_hi = {kFar, kFar, kFar};
+    if (!s.box) {
+        return;
+    }
+    for (int a = 0; a < 3; ++a) {
+        const double lo = (*s.box)[a] / s.voxel_size;
+        const double hi = (*s.box)[3 + a] / s.voxel_size;
+        if (!(lo <= hi) || !(std::abs(lo) < kMaxIndex) || !(std::abs(hi) < kMaxIndex)) {
+            throw ValueError(fmt::format("box axis {}: [{}, {}] is empty or too far for voxels "
+                                         "of {} m", "xyz"[a], (*s.box)[a], (*s.box)[3 + a],
+                                         s.voxel_size));
+        }
+        g.box_lo[a] = static_cast<std::int32_t>(std::ceil(lo));
+        g.box_hi[a] = static_cast<std::int32_t>(std::floor(hi));
+    }
+}
+
+void check_settings(const CgParticles& p, const CoarseGrainSettings& s) {
+    const auto& k = s.kernel;
+    if (!(s.voxel_size > 0.0) || !(k.width > 0.0) || !(k.cutoff > 0.0) ||
+        !std::isfinite(s.voxel_size) || !std::isfinite(k.width) || !std::isfinite(k.cutoff)) {
+        throw ValueError(fmt::format("voxel size {}, width {} and cut-off {} must be positive "
+                                     "and finite", s.voxel_size, k.width, k.cutoff));
+    }
+    if (k.reach() / s.voxel_size > 30.0) {
+        throw ValueError(fmt::format("the cut-off C·W = {} m spans more than 30 voxels of {} m: "
+                                     "raise the voxel size or lower the width", k.reach(),
+                                     s.voxel_size));
+    }
+    const std::size_t n = p.count();
+    if (p.position.size() != 3 * n || p.mass.size() != n) {
+        throw ValueError(fmt::format("{} radii but {} position values and {} masses", n,
+                                     p.position.size(), p.mass.size()));
+    }
+}
+
+Gather prepare(const CgParticles& p, const detail::ChannelLayout& layout,
+               const CoarseGrainSettings& s) {
+    Gather g;
+    g.particles = &p;
+    g.channels = layout.count;
+    g.q = detail::particle_channels(layout, p);
+    g.h = s.voxel_size;
+    g.reach = s.kernel.reach();
+    g.inv_two_w2 = 0.5 / (s.kernel.width * s.kernel.width);
+    g.reach_leaves = static_cast<int>(std::ceil((std::ceil(g.reach / g.h) + 1.0) / kLeafDim));
+    set_box(g, s);
+    g.scale.assign(p.count(), 1.0 / s.kernel.normalisation());
+    if (s.conserve) {
+        const double cell = g.h * g.h * g.h;
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, p.count(), 1024), [&](const auto& r) {
+            for (std::size_t i = r.begin(); i < r.end(); ++i) {
+                const double sum = discrete_weight(g, i);
+                g.scale[i] = sum > 0.0 ? 1.0 / (sum * cell) : 0.0;
+            }
+        });
+    }
+    bin_particles(g);
+    return g;
+}
+
+// Drops the leaves no voxel of which is active, moving the values of the others down.
+std::shared_ptr<const grid::LeafTopology> compact(double h, std::vector<Coord>& leaves,
+                                                  std::vector<grid::ActiveMask>& masks,
+                                                  std::vector<grid::VoxelGrid>& grids) {
+    std::size_t kept = 0;
+    for (std::size_t n = 0; n < leaves.size(); ++n) {
+        if (!masks[n].any()) {
+            continue;
+        }
+        if (kept != n) {
+            leaves[kept] = leaves[n];
+            masks[kept] = masks[n];
+            for (auto& gr : grids) {
+                const auto block = static_cast<std::size_t>(kLeafVoxels * gr.components);
+                std::copy_n(gr.values.begin() + static_cast<std::ptrdiff_t>(n * block), block,
+                            gr.values.begin() + static_cast<std::ptrdiff_t>(kept * block));
+            }
+        }
+        ++kept;
+    }
+    leaves.resize(kept);
+    masks.resize(kept);
+    for (auto& gr : grids) {
+        gr.values.resize(kept * kLeafVoxels * static_cast<std::size_t>(gr.components));
+        gr.values.shrink_to_fit();
+    }
+    return std::make_shared<grid::LeafTopology>(h, std::move(leaves), std::move(masks));
+}
+
+}  // namespace
+
+std::vector<grid::VoxelGrid> coarse_grain(const CgParticles& particles,
+                                          const std::vector<FieldRequest>& fields,
+                                          const CoarseGrainSettings& settings) {
+    check_settings(particles, settings);
+    const auto layout = detail::plan_channels(fields, particles);
+    const Gather g = prepare(particles, layout, settings);
+    auto leaves = candidate_leaves(g);
+    std::vector<grid::ActiveMask> masks(leaves.size());
+    auto grids = detail::make_grids(fields, particles, leaves.size());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, leaves.size(), 1), [&](const auto& r) {
+        std::vector<double> sums(static_cast<std::size_t>(kLeafVoxels) * g.channels);
+        for (std::size_t n = r.begin(); n < r.end(); ++n) {
+            gather_leaf(g, leaves[n], sums, masks[n]);
+            for (int o = 0; o < kLeafVoxels; ++o) {
+                if (masks[n].test(o)) {
+                    detail::finish_voxel(fields, layout, &sums[static_cast<std::size_t>(o) * g.channels],
+                                         n * kLeafVoxels + static_cast<std::size_t>(o), grids);
+                }
+            }
+        }
+    });
+    const auto topology = compact(settings.voxel_size, leaves, masks, grids);
+    for (auto& gr : grids) {
+        gr.topology = topology;
+    }
+    return grids;
+}
+
+}  // namespace granary::continuum

@@ -1,0 +1,170 @@
+#include "filters/continuum/store_particles.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cctype>
+#include <numbers>
+
+#include "converters/attribute_roles.h"
+#include "core/error.h"
+
+namespace granary::continuum {
+namespace {
+
+using convert::AttributeRole;
+
+// The store's attribute (after position) playing `role`, by the names solvers use.
+std::optional<std::string> attribute_with_role(const store::Store& store, AttributeRole role) {
+    for (const auto& name : store.attribute_names({})) {
+        if (convert::attribute_role(name) == role) {
+            return name;
+        }
+    }
+    return std::nullopt;
+}
+
+std::string lower(std::string s) {
+    std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+    return s;
+}
+
+std::optional<std::string> mass_attribute(const store::Store& store) {
+    for (const auto& name : store.attribute_names({})) {
+        const auto l = lower(name);
+        if (l == "mass" || l == "mass_n" || l == "m") {
+            return name;
+        }
+    }
+    return std::nullopt;
+}
+
+const store::AttributeInfo& info(const store::Store& store, const std::string& name) {
+    for (const auto& a : store.manifest().attributes) {
+        if (a.name == name) {
+            return a;
+        }
+    }
+    throw ValueError(fmt::format("'{}' has no attribute '{}'", store.path().string(), name));
+}
+
+struct Reads {
+    std::vector<std::string> names;
+    std::optional<std::string> radius;
+    bool radius_is_diameter = false;
+    std::optional<std::string> mass;
+    std::optional<std::string> velocity;
+    std::optional<std::string> angular_velocity;
+};
+
+bool needs(const std::vector<FieldRequest>& fields, std::initializer_list<Field> any) {
+    return std::any_of(fields.begin(), fields.end(), [&](const FieldRequest& f) {
+        return std::find(any.begin(), any.end(), f.field) != any.end();
+    });
+}
+
+Reads plan_reads(const store::Store& store, const std::vector<FieldRequest>& fields) {
+    Reads r;
+    r.radius = attribute_with_role(store, AttributeRole::radius);
+    if (!r.radius) {
+        r.radius = attribute_with_role(store, AttributeRole::diameter);
+        r.radius_is_diameter = true;
+    }
+    if (!r.radius) {
+        throw ValueError(fmt::format("'{}' has no radius or diameter attribute; the coarse-"
+                                     "graining needs particle sizes", store.path().string()));
+    }
+    r.names.push_back(*r.radius);
+    if ((r.mass = mass_attribute(store))) {
+        r.names.push_back(*r.mass);
+    }
+    using F = Field;
+    if (needs(fields, {F::momentum, F::velocity, F::granular_temperature, F::kinetic_stress,
+                       F::kinetic_pressure}) &&
+        (r.velocity = attribute_with_role(store, AttributeRole::velocity))) {
+        r.names.push_back(*r.velocity);
+    }
+    if (needs(fields, {F::angular_velocity}) &&
+        (r.angular_velocity = attribute_with_role(store, AttributeRole::angular_velocity))) {
+        r.names.push_back(*r.angular_velocity);
+    }
+    for (const auto& f : fields) {
+        if (f.field == F::mean_attribute) {
+            (void)info(store, f.attribute);  // a clear error for an unknown name
+            r.names.push_back(f.attribute);
+        }
+    }
+    std::sort(r.names.begin(), r.names.end());
+    r.names.erase(std::unique(r.names.begin(), r.names.end()), r.names.end());
+    return r;
+}
+
+std::span<const float> column(const store::Store& store, const CgStep& s,
+                              const std::vector<std::string>& read, const std::string& name,
+                              int components) {
+    const auto names = store.attribute_names(read);
+    const auto at = std::find(names.begin(), names.end(), name) - names.begin();
+    const auto& values = s.step.attributes[static_cast<std::size_t>(at)];
+    if (info(store, name).components != components) {
+        throw ValueError(fmt::format("attribute '{}' has {} components (expected {})", name,
+                                     info(store, name).components, components));
+    }
+    return values;
+}
+
+}  // namespace
+
+bool has_mass_attribute(const store::Store& store) { return mass_attribute(store).has_value(); }
+
+void load_cg_step(const store::Store& store, std::size_t step,
+                  const std::vector<FieldRequest>& fields, const CgReadOptions& options,
+                  CgStep& out) {
+    const Reads r = plan_reads(store, fields);
+    store.read_step_into(step, r.names, options.box, out.step);
+    const std::size_t n = out.step.count();
+    const auto radius = column(store, out, r.names, *r.radius, 1);
+    out.radius.assign(radius.begin(), radius.end());
+    if (r.radius_is_diameter) {
+        for (auto& v : out.radius) v *= 0.5f;
+    }
+    out.mass_from_density = !r.mass;
+    if (r.mass) {
+        const auto m = column(store, out, r.names, *r.mass, 1);
+        out.mass.assign(m.begin(), m.end());
+    } else {
+        out.mass.resize(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            const double v = 4.0 / 3.0 * std::numbers::pi * std::pow(out.radius[i], 3);
+            out.mass[i] = static_cast<float>(options.particle_density * v);
+        }
+    }
+    CgParticles& p = out.particles;
+    p = CgParticles{};
+    p.position = out.step.position;
+    p.radius = out.radius;
+    p.mass = out.mass;
+    if (r.velocity) p.velocity = column(store, out, r.names, *r.velocity, 3);
+    if (r.angular_velocity) {
+        p.angular_velocity = column(store, out, r.names, *r.angular_velocity, 3);
+    }
+    for (const auto& f : fields) {
+        if (f.field == Field::mean_attribute) {
+            const int c = info(store, f.attribute).components;
+            p.attributes.push_back({f.attribute, c, column(store, out, r.names, f.attribute, c)});
+        }
+    }
+}
+
+double median_diameter(const store::Store& store, std::size_t step) {
+    CgStep s;
+    load_cg_step(store, step, {{.field = Field::solid_fraction, .attribute = {}}}, {}, s);
+    if (s.radius.empty()) {
+        throw ValueError(fmt::format("step {} of '{}' has no particles", step,
+                                     store.path().string()));
+    }
+    auto mid = s.radius.begin() + static_cast<std::ptrdiff_t>(s.radius.size() / 2);
+    std::nth_element(s.radius.begin(), mid, s.radius.end());
+    return 2.0 * *mid;
+}
+
+}  // namespace granary::continuum

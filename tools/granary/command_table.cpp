@@ -21,6 +21,7 @@ const std::vector<Command>& commands() {
         {"render", "Render steps of a store to EXR or PNG (Embree reference ray tracer)",
          &setup_render},
         {"compare", "Compare two rendered framebuffers (.exr): ids, depth, colour", &setup_compare},
+        {"streamlines", "Write streamlines of a velocity grid (.vdb) as .vtp", &setup_streamlines},
         {"demo", "Generate the demo data set and print its summary", &setup_demo},
     };
     return table;

@@ -38,5 +38,6 @@ Action setup_export(CLI::App& app);
 Action setup_verify(CLI::App& app);
 Action setup_compare(CLI::App& app);
 Action setup_render(CLI::App& app);
+Action setup_streamlines(CLI::App& app);
 
 }  // namespace granary::cli

@@ -72,6 +72,12 @@ granary_add_test(rotating_drum_test LABELS unit
 granary_add_test(run_writer_test LABELS unit
     SOURCES generate/run_writer_test.cpp
     LIBS granary_generate granary_test_support)
+granary_add_test(rigid_rotation_test LABELS unit
+    SOURCES generate/rigid_rotation_test.cpp generate/written_run.cpp
+    LIBS granary_generate granary_formats granary_test_support)
+granary_add_test(simple_shear_test LABELS unit
+    SOURCES generate/simple_shear_test.cpp generate/written_run.cpp
+    LIBS granary_generate granary_formats granary_test_support)
 
 # VTK's own EnSight reader as the independent truth for what we write.
 option(GRANARY_BUILD_VTK_TESTS "Build the tests that read our files with VTK" ON)

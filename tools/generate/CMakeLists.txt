@@ -9,6 +9,9 @@ add_library(granary_generate
     soft_sphere_dem.cpp
     drum_fill.cpp
     rotating_drum.cpp
+    random_packing.cpp
+    rigid_rotation.cpp
+    simple_shear.cpp
     case_registry.cpp
     run_writer.cpp
 )

@@ -8,7 +8,9 @@
 #include "tools/generate/conveyor.h"
 #include "tools/generate/dem_case.h"
 #include "tools/generate/ribbon_blender.h"
+#include "tools/generate/rigid_rotation.h"
 #include "tools/generate/rotating_drum.h"
+#include "tools/generate/simple_shear.h"
 #include "tools/generate/spouted_bed.h"
 
 namespace granary::generate {
@@ -24,11 +26,13 @@ std::unique_ptr<DemCase> make(const CaseParameters& p) {
     return std::make_unique<T>(p);
 }
 
-constexpr std::array<CaseEntry, 4> kCases{{
+constexpr std::array<CaseEntry, 6> kCases{{
     {"ribbon-blender", &make<RibbonBlender>},
     {"conveyor", &make<Conveyor>},
     {"spouted-bed", &make<SpoutedBed>},
     {"rotating-drum", &make<RotatingDrum>},
+    {"rigid-rotation", &make<RigidRotation>},
+    {"simple-shear", &make<SimpleShear>},
 }};
 
 }  // namespace

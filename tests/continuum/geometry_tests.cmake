@@ -3,3 +3,6 @@
 granary_add_test(grid_slice_test LABELS unit
     SOURCES continuum/grid_slice_test.cpp
     LIBS granary_continuum_geometry granary_voxel_grid granary_core)
+granary_add_test(isosurface_test LABELS unit
+    SOURCES continuum/isosurface_test.cpp
+    LIBS granary_continuum_geometry granary_voxel_grid granary_core)

@@ -1,0 +1,183 @@
+// isosurface against analytic fields: the Gaussian-blurred solid fraction of a ball (its level
+// ν(R) is the sphere of radius R), and a box of constant value whose surface against the
+// background is a polyhedron of known volume.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "core/error.h"
+#include "filters/continuum/isosurface.h"
+#include "filters/continuum/surface_measures.h"
+#include "tests/continuum/geometry_test_grids.h"
+
+namespace granary::continuum {
+namespace {
+
+using testing::WorldPoint;
+
+constexpr double kH = 0.1;
+constexpr double kRadius = 1.0;  // ten voxels
+constexpr double kWidth = 0.15;  // the blur's standard deviation, 1.5 voxels
+constexpr WorldPoint kCentre{0.013, -0.027, 0.031};
+
+// The solid fraction of a ball of radius R blurred by a Gaussian of deviation W, at distance r
+// from its centre: the probability that a point r from the centre moved by N(0, W²) in each axis
+// lands in the ball, integrated over the radial shell (checked against a Monte Carlo estimate):
+// ν(r) = ½[erf((R−r)/(√2W)) + erf((R+r)/(√2W))] − (W/r)/√(2π) [e^{−(r−R)²/2W²} − e^{−(r+R)²/2W²}].
+double blurred_ball(double r) {
+    const double s = std::sqrt(2.0) * kWidth;
+    const double g = 2 * kWidth * kWidth;
+    if (r < 1e-9) {
+        return std::erf(kRadius / s) - std::sqrt(2.0 / std::numbers::pi) * kRadius / kWidth *
+                                           std::exp(-kRadius * kRadius / g);
+    }
+    const double erfs = 0.5 * (std::erf((kRadius - r) / s) + std::erf((kRadius + r) / s));
+    const double gauss =
+        std::exp(-(r - kRadius) * (r - kRadius) / g) - std::exp(-(r + kRadius) * (r + kRadius) / g);
+    return erfs - kWidth / r / std::sqrt(2.0 * std::numbers::pi) * gauss;
+}
+
+double distance_to_centre(const std::array<float, 3>& p) {
+    return std::hypot(p[0] - kCentre[0], p[1] - kCentre[1], p[2] - kCentre[2]);
+}
+
+// The voxels within R + 5W of the centre (ν > 10⁻⁶ there), holding ν.
+grid::VoxelGrid blurred_ball_grid(int components) {
+    const auto active = [](const WorldPoint& p) {
+        return std::hypot(p[0] - kCentre[0], p[1] - kCentre[1], p[2] - kCentre[2]) <
+               kRadius + 5 * kWidth;
+    };
+    return testing::formula_grid("solid_fraction", kH, {{grid::Coord{-20, -20, -20}, {20, 20, 20}}},
+                                 components, active, [&](const WorldPoint& p) {
+                                     const float nu = float(blurred_ball(std::hypot(
+                                         p[0] - kCentre[0], p[1] - kCentre[1], p[2] - kCentre[2])));
+                                     // A vector grid points along a fixed unit direction with
+                                     // length ν.
+                                     return components == 1
+                                                ? std::array<float, 3>{nu, 0.0f, 0.0f}
+                                                : std::array<float, 3>{0.6f * nu, 0.0f, -0.8f * nu};
+                                 });
+}
+
+TEST(Isosurface, BlurredBallLevelIsTheSphereOfItsRadius) {
+    const auto mesh = isosurface(blurred_ball_grid(1), float(blurred_ball(kRadius)));
+    ASSERT_GT(mesh.triangles.size(), 2000U);
+    ASSERT_EQ(mesh.normals.size(), mesh.vertices.size());
+    double worst = 0.0;
+    for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
+        const auto& p = mesh.vertices[v];
+        worst = std::max(worst, std::abs(distance_to_centre(p) - kRadius));
+        // Normals point out of the ball, to lower ν.
+        const double r = distance_to_centre(p);
+        const auto& n = mesh.normals[v];
+        const double outward =
+            (n[0] * (p[0] - kCentre[0]) + n[1] * (p[1] - kCentre[1]) + n[2] * (p[2] - kCentre[2])) /
+            r;
+        ASSERT_GT(outward, 0.95) << "vertex " << v;
+    }
+    EXPECT_LT(worst, 0.05 * kH);
+    RecordProperty("worst_radius_error_voxels", std::to_string(worst / kH));
+}
+
+TEST(Isosurface, BlurredBallEnclosesTheBallsVolumeAndArea) {
+    const auto mesh = isosurface(blurred_ball_grid(1), float(blurred_ball(kRadius)));
+    ASSERT_TRUE(is_closed(mesh));
+    const auto volume = enclosed_volume(mesh);
+    ASSERT_TRUE(volume);
+    const double ball = 4.0 / 3.0 * std::numbers::pi * std::pow(kRadius, 3);
+    // Flat triangles between vertices on the sphere cut inside it by about e²/(8R) for edges
+    // e ≈ h: a relative volume deficit near 3h²/(8R²) ≈ 0.4 %.
+    EXPECT_NEAR(*volume / ball, 1.0, 0.01);
+    EXPECT_NEAR(surface_area(mesh) / (4 * std::numbers::pi * kRadius * kRadius), 1.0, 0.02);
+}
+
+TEST(Isosurface, AdaptivityMergesTrianglesAndStaysNearTheSphere) {
+    // Merged cells take the mean of their crossings, which lies inside a convex surface: fewer
+    // triangles for a vertex error that grows with the adaptivity but stays within a voxel.
+    const auto g = blurred_ball_grid(1);
+    const float level = float(blurred_ball(kRadius));
+    const auto fine = isosurface(g, level, 0.0);
+    for (const double adaptivity : {0.2, 0.5}) {
+        const auto coarse = isosurface(g, level, adaptivity);
+        EXPECT_LT(coarse.triangles.size(), fine.triangles.size());
+        double worst = 0.0;
+        for (const auto& p : coarse.vertices) {
+            worst = std::max(worst, std::abs(distance_to_centre(p) - kRadius));
+        }
+        EXPECT_LT(worst, kH) << "adaptivity " << adaptivity;
+        const std::string tag = "adaptivity_" + std::to_string(adaptivity);
+        RecordProperty(tag + "_triangles", std::to_string(coarse.triangles.size()));
+        RecordProperty(tag + "_worst_radius_error_voxels", std::to_string(worst / kH));
+    }
+}
+
+TEST(Isosurface, VectorGridUsesItsMagnitude) {
+    const float level = float(blurred_ball(kRadius));
+    const auto scalar = isosurface(blurred_ball_grid(1), level);
+    const auto vector = isosurface(blurred_ball_grid(3), level);
+    ASSERT_EQ(vector.vertices.size(), scalar.vertices.size());
+    ASSERT_EQ(vector.triangles.size(), scalar.triangles.size());
+    for (std::size_t v = 0; v < scalar.vertices.size(); ++v) {
+        for (int a = 0; a < 3; ++a) {
+            ASSERT_NEAR(vector.vertices[v][a], scalar.vertices[v][a], 1e-4 * kH);
+        }
+    }
+}
+
+TEST(Isosurface, ConstantBoxMeetsTheBackgroundInAClosedSurface) {
+    // Voxels 0..5 in each axis hold 1, nothing else is active: at level ½ every edge from an
+    // active voxel centre to a background one is cut half-way. volumeToMesh is a dual method: one
+    // vertex per cell, at the mean of the cell's crossings. Beyond the cube of the voxel centres
+    // (side a = 5 voxels) a face cell's four crossings lie ½ out, an edge cell's mean ¼ out on two
+    // axes, a corner cell's three crossings average to ⅙ out on all three: 6a² + 12a + 8 vertices.
+    const auto g = testing::scalar_grid(
+        "box", kH, {{grid::Coord{0, 0, 0}, {5, 5, 5}}},
+        [](const WorldPoint& /*p*/) { return true; }, [](const WorldPoint& /*p*/) { return 1.0; });
+    const auto mesh = isosurface(g, 0.5f);
+    ASSERT_TRUE(is_closed(mesh));
+    const double a = 5.0;
+    ASSERT_EQ(mesh.vertices.size(), std::size_t(6 * a * a + 12 * a + 8));
+    std::size_t face = 0;
+    std::size_t edge = 0;
+    std::size_t corner = 0;
+    for (const auto& p : mesh.vertices) {
+        std::array<double, 3> out{};  // how far beyond the centres' cube along each axis
+        int beyond = 0;
+        for (int axis = 0; axis < 3; ++axis) {
+            out[axis] = std::max({0.0, -p[axis] / kH, p[axis] / kH - a});
+            beyond += out[axis] > 0.0 ? 1 : 0;
+        }
+        const double expected = beyond == 1 ? 0.5 : beyond == 2 ? 0.25 : 1.0 / 6.0;
+        for (const double o : out) {
+            ASSERT_TRUE(o == 0.0 || std::abs(o - expected) < 1e-5) << o << " for " << beyond;
+        }
+        (beyond == 1 ? face : beyond == 2 ? edge : corner) += 1;
+    }
+    EXPECT_EQ(face, std::size_t(6 * a * a));
+    EXPECT_EQ(edge, std::size_t(12 * a));
+    EXPECT_EQ(corner, 8U);
+    // Convex between the centres' cube grown by ⅙ and by ½ voxel.
+    const auto volume = enclosed_volume(mesh);
+    ASSERT_TRUE(volume);
+    const double voxel = kH * kH * kH;
+    EXPECT_GT(*volume, std::pow(a + 1.0 / 3.0, 3) * voxel);
+    EXPECT_LT(*volume, std::pow(a + 1.0, 3) * voxel);
+}
+
+TEST(Isosurface, NothingAboveTheMaximum) {
+    const auto mesh = isosurface(blurred_ball_grid(1), 1.5f);
+    EXPECT_TRUE(mesh.vertices.empty());
+    EXPECT_TRUE(mesh.triangles.empty());
+    EXPECT_FALSE(enclosed_volume(mesh));
+}
+
+TEST(Isosurface, RefusesBadArguments) {
+    const auto g = blurred_ball_grid(1);
+    EXPECT_THROW((void)isosurface(g, std::nanf(""), 0.0), ValueError);
+    EXPECT_THROW((void)isosurface(g, 0.5f, 1.5), ValueError);
+}
+
+}  // namespace
+}  // namespace granary::continuum

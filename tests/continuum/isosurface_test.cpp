@@ -1,6 +1,6 @@
 // isosurface against analytic fields: the Gaussian-blurred solid fraction of a ball (its level
-// ν(R) is the sphere of radius R), and a box of constant value whose surface against the
-// background is a polyhedron of known volume.
+// ν(R) is the sphere of radius R; geometry_test_grids.h), and a box of constant value whose surface
+// against the background is a polyhedron of known volume.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -19,46 +19,19 @@ using testing::WorldPoint;
 
 constexpr double kH = 0.1;
 constexpr double kRadius = 1.0;  // ten voxels
-constexpr double kWidth = 0.15;  // the blur's standard deviation, 1.5 voxels
 constexpr WorldPoint kCentre{0.013, -0.027, 0.031};
+const testing::BlurredBall kBall{kCentre, kRadius, 0.15, kH};  // blurred by 1.5 voxels
 
-// The solid fraction of a ball of radius R blurred by a Gaussian of deviation W, at distance r
-// from its centre: the probability that a point r from the centre moved by N(0, W²) in each axis
-// lands in the ball, integrated over the radial shell (checked against a Monte Carlo estimate):
-// ν(r) = ½[erf((R−r)/(√2W)) + erf((R+r)/(√2W))] − (W/r)/√(2π) [e^{−(r−R)²/2W²} − e^{−(r+R)²/2W²}].
 double blurred_ball(double r) {
-    const double s = std::sqrt(2.0) * kWidth;
-    const double g = 2 * kWidth * kWidth;
-    if (r < 1e-9) {
-        return std::erf(kRadius / s) - std::sqrt(2.0 / std::numbers::pi) * kRadius / kWidth *
-                                           std::exp(-kRadius * kRadius / g);
-    }
-    const double erfs = 0.5 * (std::erf((kRadius - r) / s) + std::erf((kRadius + r) / s));
-    const double gauss =
-        std::exp(-(r - kRadius) * (r - kRadius) / g) - std::exp(-(r + kRadius) * (r + kRadius) / g);
-    return erfs - kWidth / r / std::sqrt(2.0 * std::numbers::pi) * gauss;
+    return kBall.fraction(r);
 }
 
 double distance_to_centre(const std::array<float, 3>& p) {
     return std::hypot(p[0] - kCentre[0], p[1] - kCentre[1], p[2] - kCentre[2]);
 }
 
-// The voxels within R + 5W of the centre (ν > 10⁻⁶ there), holding ν.
 grid::VoxelGrid blurred_ball_grid(int components) {
-    const auto active = [](const WorldPoint& p) {
-        return std::hypot(p[0] - kCentre[0], p[1] - kCentre[1], p[2] - kCentre[2]) <
-               kRadius + 5 * kWidth;
-    };
-    return testing::formula_grid("solid_fraction", kH, {{grid::Coord{-20, -20, -20}, {20, 20, 20}}},
-                                 components, active, [&](const WorldPoint& p) {
-                                     const float nu = float(blurred_ball(std::hypot(
-                                         p[0] - kCentre[0], p[1] - kCentre[1], p[2] - kCentre[2])));
-                                     // A vector grid points along a fixed unit direction with
-                                     // length ν.
-                                     return components == 1
-                                                ? std::array<float, 3>{nu, 0.0f, 0.0f}
-                                                : std::array<float, 3>{0.6f * nu, 0.0f, -0.8f * nu};
-                                 });
+    return kBall.grid(components);
 }
 
 TEST(Isosurface, BlurredBallLevelIsTheSphereOfItsRadius) {

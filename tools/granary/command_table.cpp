@@ -22,6 +22,8 @@ const std::vector<Command>& commands() {
          &setup_render},
         {"compare", "Compare two rendered framebuffers (.exr): ids, depth, colour", &setup_compare},
         {"streamlines", "Write streamlines of a velocity grid (.vdb) as .vtp", &setup_streamlines},
+        {"isosurface", "Write the iso-surface of a grid (.vdb) as a triangle mesh (.vtp, .obj)",
+         &setup_isosurface},
         {"demo", "Generate the demo data set and print its summary", &setup_demo},
     };
     return table;

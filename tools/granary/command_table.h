@@ -39,5 +39,6 @@ Action setup_verify(CLI::App& app);
 Action setup_compare(CLI::App& app);
 Action setup_render(CLI::App& app);
 Action setup_streamlines(CLI::App& app);
+Action setup_isosurface(CLI::App& app);
 
 }  // namespace granary::cli

@@ -13,7 +13,7 @@ packages=(
     clang-14 libclang-rt-14-dev clang-format clang-tidy
     libegl-dev libgl-dev libepoxy-dev libgbm-dev libegl-mesa0 libgl1-mesa-dri
     xvfb xauth libx11-dev
-    python3-jsonschema python3-vtk9 python3-numpy
+    python3-jsonschema python3-vtk9 python3-numpy python3-openvdb
 )
 
 missing=()

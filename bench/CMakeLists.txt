@@ -79,3 +79,18 @@ target_link_libraries(convert_bench PRIVATE granary_store granary_formats fmt::f
 vtk_module_autoinit(TARGETS convert_bench MODULES ${VTK_LIBRARIES})
 add_dependencies(convert_bench granary)
 granary_target_warnings(convert_bench)
+
+# Streamlines of a rotation field: `granary streamlines` (a fresh process) and trace_streamlines
+# against vtkStreamTracer on the same field as a dense vtkImageData, with both lines' closure.
+find_package(TBB 2021 CONFIG REQUIRED COMPONENTS tbb)
+find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel FiltersFlowPaths IOXML)
+add_executable(streamlines_vtk_bench streamlines_vtk_bench.cpp
+    ${PROJECT_SOURCE_DIR}/tests/continuum/streamline_fields.cpp)
+target_include_directories(streamlines_vtk_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(streamlines_vtk_bench PRIVATE granary_streamlines granary_vdb
+    granary_voxel_grid TBB::tbb VTK::CommonCore VTK::CommonDataModel VTK::FiltersFlowPaths
+    VTK::IOXML)
+vtk_module_autoinit(TARGETS streamlines_vtk_bench MODULES VTK::CommonCore VTK::CommonDataModel
+    VTK::FiltersFlowPaths VTK::IOXML)
+add_dependencies(streamlines_vtk_bench granary)  # it times the CLI too
+granary_target_warnings(streamlines_vtk_bench)

@@ -14,7 +14,6 @@ namespace {
 
 using vtk_xml::AppendedArray;
 using vtk_xml::Section;
-using vtk_xml::ValueType;
 
 // The per-point and per-line arrays, gathered in the order the file holds them.
 struct Columns {

@@ -264,17 +264,17 @@ StreamlineSet trace_streamlines(const grid::VoxelGrid& field, std::span<const Po
     bar.finish();
     StreamlineSet set;
     set.max_length = o.max_length;
-    for (std::size_t s = 0; s < seeds.size(); ++s) {
-        bool alive = false;
-        for (std::size_t d = 0; d < per_seed; ++d) {
+    std::vector<bool> alive(seeds.size(), false);
+    for (std::size_t d = 0; d < per_seed; ++d) {  // every forward line, then every backward one
+        for (std::size_t s = 0; s < seeds.size(); ++s) {
             auto& line = traced[s * per_seed + d];
             if (line.points.size() >= 2) {
-                alive = true;
+                alive[s] = true;
                 set.lines.push_back(std::move(line));
             }
         }
-        set.dead_seeds += alive ? 0 : 1;
     }
+    set.dead_seeds = static_cast<std::uint64_t>(std::count(alive.begin(), alive.end(), false));
     return set;
 }
 

@@ -79,8 +79,8 @@ struct Streamline {
                                           const StreamlineOptions& options);
 
 struct StreamlineSet {
-    /// By seed, forward before backward; lines of fewer than two points are left out, as
-    /// vtkStreamTracer leaves them out.
+    /// As vtkStreamTracer orders them: every seed's forward line, then every seed's backward
+    /// line; lines of fewer than two points are left out, as it leaves them out.
     std::vector<Streamline> lines;
     /// Seeds none of whose lines has two points (outside the field, or stagnant there).
     std::uint64_t dead_seeds = 0;

@@ -25,7 +25,7 @@ using testing::Vec3;
 
 // The file every test reads, and the field in it.
 fs::path rotation_vdb(const RotationField& f) {
-    const auto path = testing::scratch_path("rotation.vdb");
+    auto path = testing::scratch_path("rotation.vdb");
     const auto velocity = f.grid("velocity");
     const auto density = testing::fill_grid("density", velocity.topology, 1, [](const Vec3& p) {
         return Vec3{1.0 + p[0] + 2.0 * p[1], 0.0, 0.0};

@@ -115,7 +115,7 @@ TEST(RigidRotation, BackwardRetracesForward) {
     }
 }
 
-TEST(BothDirections, ForwardThenBackwardPerSeedWithSignedTime) {
+TEST(BothDirections, EveryForwardLineThenEveryBackwardOneWithSignedTime) {
     const RotationField f;
     const auto field = f.grid();
     const std::vector<Point3> seeds{
@@ -124,12 +124,12 @@ TEST(BothDirections, ForwardThenBackwardPerSeedWithSignedTime) {
     o.max_length = 2.0;
     const auto set = trace_streamlines(field, seeds, o);
     ASSERT_EQ(set.lines.size(), 4U);
-    EXPECT_EQ(set.dead_seeds, 1U);  // the seed outside the grid
-    const std::uint32_t expected_seed[] = {0, 0, 2, 2};
+    EXPECT_EQ(set.dead_seeds, 1U);                       // the seed outside the grid
+    const std::uint32_t expected_seed[] = {0, 2, 0, 2};  // as vtkStreamTracer orders them
     for (std::size_t i = 0; i < 4; ++i) {
         const auto& line = set.lines[i];
         EXPECT_EQ(line.seed, expected_seed[i]);
-        EXPECT_EQ(line.backward, i % 2 == 1);
+        EXPECT_EQ(line.backward, i >= 2);
         EXPECT_GT(line.backward ? -line.time.back() : line.time.back(), 0.0);
         // Backward runs clockwise: the sign of the cross product of seed and next point.
         const auto& a = line.points[0];

@@ -110,14 +110,14 @@ def main():
     lines = lines_of(data)
     if len(lines) != per_seed * args.seeds:
         fail(f"{len(lines)} lines for {args.seeds} seeds, direction {args.direction}")
-    if list(seed_ids) != [s for s in range(args.seeds) for _ in range(per_seed)]:
+    if list(seed_ids) != list(range(args.seeds)) * per_seed:  # as vtkStreamTracer orders them
         fail(f"SeedIds {list(seed_ids)}")
     if not all(reason in (1, 4, 5, 6) for reason in reasons):
         fail(f"ReasonForTermination {list(reasons)}")
     worst = 0.0
     for k, ids in enumerate(lines):
         t, closed, radius = check_line(k, ids, points, pd, args, centre)
-        backward = args.direction == "backward" or (per_seed == 2 and k % 2 == 1)
+        backward = args.direction == "backward" or (per_seed == 2 and k >= args.seeds)
         steps = np.diff(t)
         if (backward and np.any(steps >= 0)) or (not backward and np.any(steps <= 0)):
             fail(f"line {k}: IntegrationTime does not run {'down' if backward else 'up'}")

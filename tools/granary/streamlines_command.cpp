@@ -94,7 +94,7 @@ std::vector<std::string> fields_to_sample(const StreamlinesRequest& r,
     if (r.sample_fields == "all") {
         return names;
     }
-    const auto wanted = split(r.sample_fields, ',');
+    auto wanted = split(r.sample_fields, ',');
     for (const auto& w : wanted) {
         if (std::find(names.begin(), names.end(), w) == names.end()) {
             throw ValueError(

@@ -5,7 +5,7 @@ granary_add_test(grid_slice_test LABELS unit
     LIBS granary_continuum_geometry granary_voxel_grid granary_core)
 granary_add_test(isosurface_test LABELS unit
     SOURCES continuum/isosurface_test.cpp
-    LIBS granary_continuum_geometry granary_voxel_grid granary_core)
+    LIBS granary_continuum_geometry granary_coarse_grain granary_voxel_grid granary_core)
 
 # `granary isosurface` as a user runs it; its .vtp read by VTK from /usr/bin/python3.
 granary_add_test(isosurface_cli_test LABELS "unit;cli"

@@ -1,6 +1,7 @@
 // isosurface against analytic fields: the Gaussian-blurred solid fraction of a ball (its level
-// ν(R) is the sphere of radius R; geometry_test_grids.h), and a box of constant value whose surface
-// against the background is a polyhedron of known volume.
+// ν(R) is the sphere of radius R; geometry_test_grids.h), a box of constant value whose surface
+// against the background is closed with its vertices where the dual method puts them, and the
+// solid fraction of a sphere of particles coarse-grained by coarse_grain().
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,6 +9,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "filters/continuum/coarse_grain.h"
 #include "filters/continuum/isosurface.h"
 #include "filters/continuum/surface_measures.h"
 #include "tests/continuum/geometry_test_grids.h"
@@ -137,6 +139,52 @@ TEST(Isosurface, ConstantBoxMeetsTheBackgroundInAClosedSurface) {
     const double voxel = kH * kH * kH;
     EXPECT_GT(*volume, std::pow(a + 1.0 / 3.0, 3) * voxel);
     EXPECT_LT(*volume, std::pow(a + 1.0, 3) * voxel);
+}
+
+TEST(Isosurface, SphereOfCoarseGrainedParticlesHasItsRadius) {
+    // Particles of radius a on a cubic lattice of spacing d = 2a fill the sites within 10 d of
+    // the origin: solid fraction ν₀ = (4/3)πa³/d³ inside. Coarse-grained with W = d (the lattice's
+    // ripple is e^{−2π²W²/d²}, nothing), ν is ν₀ times the blurred ball of the radius whose ball
+    // holds the sites' volume N d³; its level there is that sphere.
+    constexpr double a = 0.0005;
+    constexpr double d = 2 * a;
+    std::vector<float> position;
+    std::vector<float> radius;
+    std::vector<float> mass;
+    const int n = 11;
+    for (int i = -n; i <= n; ++i) {
+        for (int j = -n; j <= n; ++j) {
+            for (int k = -n; k <= n; ++k) {
+                if (i * i + j * j + k * k <= 100) {
+                    position.insert(position.end(), {float(i * d), float(j * d), float(k * d)});
+                    radius.push_back(float(a));
+                    mass.push_back(float(2500.0 * 4.0 / 3.0 * std::numbers::pi * a * a * a));
+                }
+            }
+        }
+    }
+    const double sites = double(radius.size());
+    const double sphere = std::cbrt(3.0 * sites * d * d * d / (4.0 * std::numbers::pi));
+    CgParticles particles;
+    particles.position = position;
+    particles.radius = radius;
+    particles.mass = mass;
+    CoarseGrainSettings settings;
+    settings.voxel_size = a;
+    settings.kernel = {.width = d, .cutoff = 3.0};
+    const auto grids = coarse_grain(particles, parse_fields("solid_fraction"), settings);
+    ASSERT_EQ(grids.size(), 1U);
+    const double nu0 = 4.0 / 3.0 * std::numbers::pi * a * a * a / (d * d * d);
+    const testing::BlurredBall ball{{0.0, 0.0, 0.0}, sphere, d, a};
+    const auto mesh = isosurface(grids[0], float(nu0 * ball.fraction(sphere)));
+    ASSERT_GT(mesh.triangles.size(), 1000U);
+    double worst = 0.0;
+    for (const auto& p : mesh.vertices) {
+        worst = std::max(worst, std::abs(std::hypot(p[0], p[1], p[2]) - sphere));
+    }
+    EXPECT_LT(worst, settings.voxel_size);
+    RecordProperty("sphere_radius_voxels", std::to_string(sphere / a));
+    RecordProperty("worst_radius_error_voxels", std::to_string(worst / a));
 }
 
 TEST(Isosurface, NothingAboveTheMaximum) {

@@ -32,3 +32,12 @@ include(${CMAKE_CURRENT_LIST_DIR}/continuum/coarse_grain.cmake OPTIONAL)
 include(${CMAKE_CURRENT_LIST_DIR}/continuum/geometry.cmake OPTIONAL)
 include(${CMAKE_CURRENT_LIST_DIR}/continuum/streamlines.cmake OPTIONAL)
 include(${CMAKE_CURRENT_LIST_DIR}/continuum/fluid.cmake OPTIONAL)
+
+# Continuum overlays for the renderers (slices, contours, iso-surfaces, streamlines), after the
+# continuum geometry it draws.
+add_library(granary_continuum_overlay render/continuum_overlay.cpp)
+target_include_directories(granary_continuum_overlay PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(granary_continuum_overlay PUBLIC granary_scene
+    PRIVATE granary_continuum_geometry granary_vdb granary_vtp_reader granary_store_scene fmt::fmt
+    granary_core)
+granary_target_warnings(granary_continuum_overlay)

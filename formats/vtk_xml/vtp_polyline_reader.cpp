@@ -45,6 +45,10 @@ Polylines read_vtp_polylines(const std::filesystem::path& path, const std::strin
         }
     }
     Polylines out;
+    for (int a = 0; a < data->GetPointData()->GetNumberOfArrays(); ++a) {
+        const char* name = data->GetPointData()->GetArrayName(a);
+        out.point_arrays.emplace_back(name != nullptr ? name : "");
+    }
     out.line_starts.push_back(0);
     auto ids = vtkSmartPointer<vtkIdList>::New();
     vtkCellArray* lines = data->GetLines();

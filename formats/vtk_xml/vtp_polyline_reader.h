@@ -15,6 +15,8 @@ struct Polylines {
     std::vector<std::uint32_t> line_starts;  ///< first point of each line, then the total
     /// Per point, the point-data array asked for (empty when not asked or absent).
     std::vector<float> values;
+    /// The names of every point-data array of the file, in file order.
+    std::vector<std::string> point_arrays;
     [[nodiscard]] std::size_t line_count() const {
         return line_starts.empty() ? 0 : line_starts.size() - 1;
     }

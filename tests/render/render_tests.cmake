@@ -14,3 +14,11 @@ if(TARGET granary_embree)
             render/agreement_overlay_scene.cpp
         LIBS granary_backends granary_generate granary_image granary_test_support)
 endif()
+# `granary render` with continuum overlays (--grid --slice --contours --isosurface
+# --streamlines) on a .vdb of analytic fields, both backends.
+granary_add_test(render_overlay_cli_test LABELS "cli;unit" LOADS_MESA
+    SOURCES render/render_overlay_cli_test.cpp
+    LIBS granary_vdb granary_voxel_grid granary_image granary_scene granary_test_support fmt::fmt
+        nlohmann_json::nlohmann_json)
+target_compile_definitions(render_overlay_cli_test PRIVATE GRANARY_CLI="$<TARGET_FILE:granary>")
+add_dependencies(render_overlay_cli_test granary)

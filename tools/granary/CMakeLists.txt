@@ -15,7 +15,7 @@ add_executable(granary
     compare_report.cpp
     render_command.cpp
 )
-target_link_libraries(granary PRIVATE granary_generate granary_converters granary_store granary_pathlines granary_surfaces granary_vtk_xml granary_image granary_scene granary_backends granary_store_scene granary_store_view granary_vtp_reader granary_core CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(granary PRIVATE granary_generate granary_converters granary_store granary_pathlines granary_surfaces granary_vtk_xml granary_image granary_scene granary_backends granary_store_scene granary_store_view granary_continuum_overlay granary_vtp_reader granary_core CLI11::CLI11 nlohmann_json::nlohmann_json)
 granary_target_warnings(granary)
 
 # Continuum commands, each with its own file of sources and libraries.

@@ -12,6 +12,7 @@
 #include "backends/registry.h"
 #include "core/error.h"
 #include "core/progress.h"
+#include "filters/render/continuum_overlay.h"
 #include "filters/render/store_view.h"
 #include "formats/image/exr_image.h"
 #include "formats/image/png_image.h"
@@ -60,6 +61,99 @@ filters::ViewOptions view_options(const RenderRequest& r) {
     return o;
 }
 
+// The overlay options as typed, parsed (the grid's fields are checked when it is read).
+filters::OverlayOptions overlay_options(const RenderRequest& r) {
+    filters::OverlayOptions o;
+    o.grid_file = r.grid;
+    for (const auto& text : r.slices) {
+        o.slices.push_back(filters::parse_slice(text));
+    }
+    for (const auto& text : r.contours) {
+        o.contours.push_back(filters::parse_contours(text));
+    }
+    for (const auto& text : r.isosurfaces) {
+        o.isosurfaces.push_back(filters::parse_isosurface(text));
+    }
+    o.streamlines = r.streamlines;
+    o.streamlines_color_by = r.streamlines_color_by;
+    o.slice_colormap = r.slice_colormap;
+    if (!r.slice_range.empty()) {
+        o.slice_range = parse_float_pair(r.slice_range, "--slice-range");
+    }
+    o.tube_radius = r.tube_radius;
+    return o;
+}
+
+// The continuum overlay, when any of its options is given.
+std::optional<filters::ContinuumOverlay> make_overlay(const RenderRequest& r) {
+    const auto o = overlay_options(r);
+    if (o.slices.empty() && o.contours.empty() && o.isosurfaces.empty() && o.streamlines.empty()) {
+        if (!o.grid_file.empty()) {
+            throw ValueError("--grid: give --slice, --contours or --isosurface to draw its fields");
+        }
+        return std::nullopt;
+    }
+    return std::optional<filters::ContinuumOverlay>(std::in_place, o);
+}
+
+render::RenderSettings render_settings(const RenderRequest& r) {
+    render::RenderSettings settings;
+    settings.width = r.width;
+    settings.height = r.height;
+    settings.mode = r.mode;
+    settings.quality =
+        r.quality == "reference" ? render::Quality::reference : render::Quality::interactive;
+    settings.samples_per_pixel = r.samples;
+    return settings;
+}
+
+// What the frames held, for the summary.
+struct RenderTotals {
+    nlohmann::json frames = nlohmann::json::array();
+    double render_seconds = 0.0;
+    std::size_t particles = 0;
+    std::size_t surfaces = 0;
+    std::string first_file;
+};
+
+std::string overlay_text(const filters::ContinuumOverlay* overlay) {
+    if (overlay == nullptr) {
+        return "";
+    }
+    return fmt::format(", {} slices, {} contour lines, {} iso-surface triangles, {} streamlines",
+                       overlay->slice_count(), overlay->contour_line_count(),
+                       overlay->isosurface_triangle_count(), overlay->streamline_count());
+}
+
+void print_summary(const RenderRequest& r, const filters::StoreView& view,
+                   const filters::ContinuumOverlay* overlay, const RenderTotals& t) {
+    if (r.json) {
+        nlohmann::json summary{{"backend", r.backend},
+                               {"width", r.width},
+                               {"height", r.height},
+                               {"quality", r.quality},
+                               {"color_by", view.request().color_by},
+                               {"frames", t.frames},
+                               {"render_seconds", t.render_seconds}};
+        if (overlay != nullptr) {
+            summary["overlay"] = {{"slices", overlay->slice_count()},
+                                  {"contour_lines", overlay->contour_line_count()},
+                                  {"isosurface_triangles", overlay->isosurface_triangle_count()},
+                                  {"streamlines", overlay->streamline_count()}};
+        }
+        fmt::print("{}\n", summary.dump(2));
+    } else if (!r.quiet) {
+        const auto n = t.frames.size();
+        const auto paths = view.pathline_count();
+        fmt::print(
+            "{}: {} frame{} of {}×{} ({}, {}), {} particles, {} surfaces{}{}, {:.2f} s "
+            "rendering\n",
+            t.first_file, n, n == 1 ? "" : "s", r.width, r.height, r.backend, r.quality,
+            t.particles, t.surfaces, paths > 0 ? fmt::format(", {} pathlines", paths) : "",
+            overlay_text(overlay), t.render_seconds);
+    }
+}
+
 }  // namespace
 
 int run_render(const RenderRequest& r) {
@@ -82,24 +176,20 @@ int run_render(const RenderRequest& r) {
     }
     auto renderer = render::create_renderer(r.backend);
     const filters::StoreView view(store, view_options(r), first, last);
+    const auto overlay = make_overlay(r);
     const auto& q = view.request();
-    render::RenderSettings settings;
-    settings.width = r.width;
-    settings.height = r.height;
-    settings.mode = r.mode;
-    settings.quality =
-        r.quality == "reference" ? render::Quality::reference : render::Quality::interactive;
-    settings.samples_per_pixel = r.samples;
+    const auto settings = render_settings(r);
 
     std::optional<render::Camera> camera;
     ProgressBar bar("render", last - first + 1, sequence && !r.quiet && !r.json);
-    nlohmann::json frames = nlohmann::json::array();
-    double render_seconds = 0.0;
+    RenderTotals totals;
     render::Framebuffer fb;
-    std::size_t particles = 0;
-    std::size_t meshes = 0;
     for (std::size_t s = first; s <= last; ++s) {
         auto scene = view.scene(s);
+        totals.surfaces = scene.meshes.size();
+        if (overlay) {
+            overlay->add_to(scene);
+        }
         if (!camera) {  // fixed for the whole sequence: chosen on its first frame
             camera = filters::choose_camera(r.camera, scene.bounds(), r.width, r.height);
             if (!r.save_camera.empty()) {
@@ -109,7 +199,7 @@ int run_render(const RenderRequest& r) {
         const auto start = std::chrono::steady_clock::now();
         renderer->set_scene(scene);
         renderer->render(*camera, settings, fb);
-        render_seconds +=
+        totals.render_seconds +=
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         if (r.colorbar && q.color_range && !q.color_by.empty()) {
             render::draw_colorbar(fb, render::ColorMap::named(q.colormap), q.color_range->first,
@@ -117,31 +207,13 @@ int run_render(const RenderRequest& r) {
         }
         const auto path = sequence ? frame_path(out, s) : r.output;
         write_image(path, fb);
-        particles = scene.particles.empty() ? 0 : scene.particles[0].size();
-        meshes = scene.meshes.size();
-        frames.push_back({{"step", s}, {"file", path}, {"particles", particles}});
+        totals.particles = scene.particles.empty() ? 0 : scene.particles[0].size();
+        totals.frames.push_back({{"step", s}, {"file", path}, {"particles", totals.particles}});
         bar.advance();
     }
     bar.finish();
-    if (r.json) {
-        fmt::print("{}\n", nlohmann::json{{"backend", r.backend},
-                                          {"width", r.width},
-                                          {"height", r.height},
-                                          {"quality", r.quality},
-                                          {"color_by", q.color_by},
-                                          {"frames", frames},
-                                          {"render_seconds", render_seconds}}
-                               .dump(2));
-    } else if (!r.quiet) {
-        fmt::print(
-            "{}: {} frame{} of {}×{} ({}, {}), {} particles, {} surfaces{}, {:.2f} s "
-            "rendering\n",
-            sequence ? frame_path(out, first) + " …" : r.output, frames.size(),
-            frames.size() == 1 ? "" : "s", r.width, r.height, r.backend, r.quality, particles,
-            meshes,
-            view.pathline_count() > 0 ? fmt::format(", {} pathlines", view.pathline_count()) : "",
-            render_seconds);
-    }
+    totals.first_file = sequence ? frame_path(out, first) + " …" : r.output;
+    print_summary(r, view, overlay ? &*overlay : nullptr, totals);
     return kOk;
 }
 
@@ -187,11 +259,33 @@ Action setup_render(CLI::App& app) {
     app.add_option("--pathlines-color-by", r->pathlines_color_by,
                    "Point array of the pathlines that colours them (default: one colour)");
     app.add_option("--tube-radius", r->tube_radius,
-                   "Tube radius (default: half the median particle radius)")
+                   "Tube radius (default: pathlines half the median particle radius; contours "
+                   "and streamlines a quarter voxel of the grid)")
         ->check(CLI::PositiveNumber);
     app.add_option("--radius", r->radius,
                    "Particle radius when the store has no radius or diameter attribute")
         ->check(CLI::PositiveNumber);
+    app.add_option("--grid", r->grid,
+                   "Continuum grids (.vdb: coarse-grained or fluid fields) for --slice, "
+                   "--contours and --isosurface");
+    app.add_option("--slice", r->slices,
+                   "FIELD:X,Y,Z:NX,NY,NZ: the grid's FIELD (a vector by its length) on the plane "
+                   "through X,Y,Z with normal NX,NY,NZ, coloured by --slice-colormap "
+                   "(repeatable)");
+    app.add_option("--slice-colormap", r->slice_colormap,
+                   "Colour map of the slices, each over its own range")
+        ->capture_default_str();
+    app.add_option("--slice-range", r->slice_range,
+                   "Colour range LOW:HIGH of the slices (default: each slice's own range)");
+    app.add_option("--contours", r->contours,
+                   "FIELD:V1,V2,...: iso-lines of FIELD at these values on every slice, as tubes "
+                   "(repeatable)");
+    app.add_option("--isosurface", r->isosurfaces,
+                   "FIELD:VALUE: the surface where FIELD equals VALUE (repeatable)");
+    app.add_option("--streamlines", r->streamlines,
+                   "Streamlines (.vtp, e.g. from granary streamlines) drawn as tubes");
+    app.add_option("--streamlines-color-by", r->streamlines_color_by,
+                   "Point array colouring the streamlines (default: speed, else the first)");
     app.add_option("--width", r->width, "Image width in pixels")->check(CLI::Range(1, 16384));
     app.add_option("--height", r->height, "Image height in pixels")->check(CLI::Range(1, 16384));
     app.add_flag("--colorbar", r->colorbar, "Draw a colour bar into the image");

@@ -2,6 +2,7 @@
 // `granary render` as a function, so that `granary demo` renders through the same code.
 
 #include <string>
+#include <vector>
 
 namespace granary::cli {
 
@@ -27,6 +28,14 @@ struct RenderRequest {
     std::string pathlines;
     std::string pathlines_color_by;
     float tube_radius = 0.0f;
+    std::string grid;
+    std::vector<std::string> slices;
+    std::string slice_colormap = "coolwarm";
+    std::string slice_range;
+    std::vector<std::string> contours;
+    std::vector<std::string> isosurfaces;
+    std::string streamlines;
+    std::string streamlines_color_by;
     float radius = 0.0f;
     int width = 1920;
     int height = 1080;

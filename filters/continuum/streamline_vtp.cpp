@@ -29,6 +29,15 @@ struct Columns {
 
 Columns gather(const std::vector<Streamline>& lines) {
     Columns c;
+    std::size_t points = 0;
+    for (const auto& line : lines) {
+        points += line.points.size();
+    }
+    c.xyz.reserve(3 * points);
+    c.vectors.reserve(3 * points);
+    c.speed.reserve(points);
+    c.time.reserve(points);
+    c.connectivity.reserve(points);
     std::int64_t next = 0;
     for (const auto& line : lines) {
         for (std::size_t p = 0; p < line.points.size(); ++p) {

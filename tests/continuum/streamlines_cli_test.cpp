@@ -72,7 +72,7 @@ TEST(StreamlinesCli, RotationLinesCloseAndCarryTheSampledGrid) {
     EXPECT_EQ(summary["seeds"], 5);
     EXPECT_EQ(summary["lines"], 10);
     EXPECT_EQ(summary["dead_seeds"], 0);
-    EXPECT_EQ(summary["ended"]["reached the maximum length"], 10);
+    EXPECT_EQ(summary["ended"]["out_of_length"], 10);
     EXPECT_EQ(summary["sampled_fields"], nlohmann::json::array({"density"}));
     const auto check = vtk_check(out, f, 5, "--direction both --density density");
     EXPECT_EQ(check.rc, 0) << check.output;

@@ -106,12 +106,18 @@ std::vector<std::string> fields_to_sample(const StreamlinesRequest& r,
     return wanted;
 }
 
-constexpr std::pair<Termination, const char*> kReasonNames[] = {
-    {Termination::out_of_domain, "left the field"},
-    {Termination::unexpected_value, "met a non-finite value"},
-    {Termination::out_of_length, "reached the maximum length"},
-    {Termination::out_of_steps, "took the maximum steps"},
-    {Termination::stagnation, "fell to the minimum speed"},
+// Each ending's key in the JSON summary (vtkStreamTracer's names) and its words in the text.
+struct ReasonName {
+    Termination reason;
+    const char* key;
+    const char* words;
+};
+constexpr ReasonName kReasonNames[] = {
+    {Termination::out_of_domain, "out_of_domain", "left the field"},
+    {Termination::unexpected_value, "unexpected_value", "met a non-finite value"},
+    {Termination::out_of_length, "out_of_length", "reached the maximum length"},
+    {Termination::out_of_steps, "out_of_steps", "took the maximum steps"},
+    {Termination::stagnation, "stagnation", "fell to the minimum speed"},
 };
 
 struct Summary {
@@ -129,8 +135,8 @@ void print_summary(const StreamlinesRequest& r, const Summary& s) {
     }
     if (r.json) {
         nlohmann::json reasons = nlohmann::json::object();
-        for (const auto& [reason, name] : kReasonNames) {
-            reasons[name] = ended[reason];
+        for (const auto& [reason, key, words] : kReasonNames) {
+            reasons[key] = ended[reason];
         }
         fmt::print("{}\n", nlohmann::json{{"output", r.output},
                                           {"field", r.field},
@@ -146,9 +152,9 @@ void print_summary(const StreamlinesRequest& r, const Summary& s) {
         return;
     }
     std::string why;
-    for (const auto& [reason, name] : kReasonNames) {
+    for (const auto& [reason, key, words] : kReasonNames) {
         if (ended[reason] > 0) {
-            why += fmt::format("{}{} {}", why.empty() ? "" : ", ", ended[reason], name);
+            why += fmt::format("{}{} {}", why.empty() ? "" : ", ", ended[reason], words);
         }
     }
     fmt::print("{}: {} lines from {} seeds ({} gave none), {} points; {}\n", r.output,

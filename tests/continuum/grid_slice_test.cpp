@@ -239,6 +239,7 @@ TEST(ContourSlice, RadialFieldContoursAreClosedCirclesOfTheAnalyticRadius) {
     const auto slice = slice_grid(g, {0.0, 0.0, 0.2}, {0.0, 0.0, 1.0});
     const std::vector<double> radii{0.3, 0.55, 0.8};
     std::vector<float> levels;
+    levels.reserve(radii.size());
     for (const double rho : radii) {
         levels.push_back(float(-rho * rho));
     }

@@ -26,7 +26,7 @@ testing::CommandRun granary(const std::string& args) {
 
 // A file holding the ball's solid fraction and a vector grid, as granary grid would write them.
 std::filesystem::path ball_file() {
-    const auto path = testing::scratch_path("ball.vdb");
+    auto path = testing::scratch_path("ball.vdb");
     grid::write_vdb(path, {kBall.grid(1, "solid_fraction"), kBall.grid(3, "velocity")}, {});
     return path;
 }

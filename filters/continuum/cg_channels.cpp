@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "core/error.h"
+#include "core/huge_pages.h"
 
 namespace granary::continuum::detail {
 namespace {
@@ -92,40 +93,38 @@ ChannelLayout plan_channels(const std::vector<FieldRequest>& fields, const CgPar
     } else if (energy) {
         l.energy = take(l.count, 1);
     }
+    if (l.count > ChannelLayout::kMaxChannels) {
+        throw ValueError(fmt::format("these fields need {} sums per voxel; at most {}", l.count,
+                                     ChannelLayout::kMaxChannels));
+    }
     return l;
 }
 
-std::vector<double> particle_channels(const ChannelLayout& l, const CgParticles& p) {
-    const std::size_t n = p.count();
-    const auto stride = static_cast<std::size_t>(l.count);
-    std::vector<double> q(n * stride);
-    for (std::size_t i = 0; i < n; ++i) {
-        double* out = &q[i * stride];
-        const double m = p.mass[i];
-        const double r = p.radius[i];
-        if (l.number >= 0) out[l.number] = 1.0;
-        if (l.mass >= 0) out[l.mass] = m;
-        if (l.volume >= 0) out[l.volume] = 4.0 / 3.0 * std::numbers::pi * r * r * r;
-        if (l.momentum >= 0) {
-            const float* v = &p.velocity[3 * i];
-            for (int a = 0; a < 3; ++a) out[l.momentum + a] = m * v[a];
-            if (l.energy >= 0) out[l.energy] = m * (double{v[0]} * v[0] + double{v[1]} * v[1] +
-                                                    double{v[2]} * v[2]);
-            for (int s = 0; l.second_moment >= 0 && s < 6; ++s) {
-                out[l.second_moment + s] = m * v[kStressAxes[s][0]] * v[kStressAxes[s][1]];
-            }
+void channel_row(const ChannelLayout& l, const CgParticles& p, std::size_t i, double* out) {
+    const double m = p.mass[i];
+    const double r = p.radius[i];
+    if (l.number >= 0) out[l.number] = 1.0;
+    if (l.mass >= 0) out[l.mass] = m;
+    if (l.volume >= 0) out[l.volume] = 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    if (l.momentum >= 0) {
+        const float* v = &p.velocity[3 * i];
+        for (int a = 0; a < 3; ++a) out[l.momentum + a] = m * v[a];
+        if (l.energy >= 0) {
+            out[l.energy] = m * (double{v[0]} * v[0] + double{v[1]} * v[1] + double{v[2]} * v[2]);
         }
-        if (l.spin >= 0) {
-            for (int a = 0; a < 3; ++a) out[l.spin + a] = m * p.angular_velocity[3 * i + a];
-        }
-        for (const auto& mean : l.means) {
-            const auto& attr = p.attributes[mean.attribute];
-            for (int c = 0; c < mean.components; ++c) {
-                out[mean.first + c] = m * attr.values[i * mean.components + c];
-            }
+        for (int s = 0; l.second_moment >= 0 && s < 6; ++s) {
+            out[l.second_moment + s] = m * v[kStressAxes[s][0]] * v[kStressAxes[s][1]];
         }
     }
-    return q;
+    if (l.spin >= 0) {
+        for (int a = 0; a < 3; ++a) out[l.spin + a] = m * p.angular_velocity[3 * i + a];
+    }
+    for (const auto& mean : l.means) {
+        const auto& attr = p.attributes[mean.attribute];
+        for (int c = 0; c < mean.components; ++c) {
+            out[mean.first + c] = m * attr.values[i * mean.components + c];
+        }
+    }
 }
 
 std::vector<grid::VoxelGrid> make_grids(const std::vector<FieldRequest>& fields,
@@ -133,7 +132,8 @@ std::vector<grid::VoxelGrid> make_grids(const std::vector<FieldRequest>& fields,
     std::vector<grid::VoxelGrid> out;
     const auto add = [&](std::string name, int components) {
         out.push_back({.name = std::move(name), .components = components, .topology = nullptr,
-                       .values = std::vector<float>(leaves * grid::kLeafVoxels * components)});
+                       .values = {}});
+        assign_large(out.back().values, leaves * grid::kLeafVoxels * components, 0.0f);
     };
     const auto names = grid_names(fields);
     std::size_t next = 0;

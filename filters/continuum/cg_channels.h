@@ -13,6 +13,7 @@ namespace granary::continuum::detail {
 
 struct ChannelLayout {
     static constexpr int kNone = -1;
+    static constexpr int kMaxChannels = 64;
     int count = 0;       ///< channels per voxel
     int number = kNone;  ///< Σ φ
     int mass = kNone;    ///< Σ m φ
@@ -32,8 +33,9 @@ struct ChannelLayout {
 /// The channels `fields` need; throws ValueError when the particles lack what a field needs.
 ChannelLayout plan_channels(const std::vector<FieldRequest>& fields, const CgParticles& particles);
 
-/// Every particle's channel values, particle-major: out[i * layout.count + c].
-std::vector<double> particle_channels(const ChannelLayout& layout, const CgParticles& particles);
+/// Particle i's channel values into out[0 … layout.count − 1].
+void channel_row(const ChannelLayout& layout, const CgParticles& particles, std::size_t i,
+                 double* out);
 
 /// Output grids (without topology) for `fields`, named and sized for `leaves` leaves.
 std::vector<grid::VoxelGrid> make_grids(const std::vector<FieldRequest>& fields,

@@ -15,6 +15,7 @@
 #include <unordered_map>
 
 #include "core/error.h"
+#include "core/huge_pages.h"
 #include "filters/continuum/cg_channels.h"
 
 namespace granary::continuum {
@@ -132,17 +133,21 @@ std::uint64_t cell_key(const Coord& o) {
 
 // What every leaf's gather reads: the particles, their channels and weights, the cells.
 struct Gather {
-    const CgParticles* particles = nullptr;
-    int channels = 0;
-    std::vector<double> q;      // particle channels, particle-major
+    // Every per-particle array here is in cell order (the order of the particle cells), so
+    // that a leaf's scan of the cells around it reads memory in sequence.
+    const CgParticles* particles = nullptr;  // as given
+    const detail::ChannelLayout* layout = nullptr;
+    std::vector<std::vector<float>> columns;  // the given arrays the layout reads, permuted
+    CgParticles sorted;                        // views of `columns`
     std::vector<double> scale;  // per particle: 1/Z, or its discrete renormalisation
     double h = 0.0;
     double reach = 0.0;
     double inv_two_w2 = 0.0;
+    double gamma = 0.0;  // exp(−H²/W²)
     std::array<std::int32_t, 3> box_lo{};
     std::array<std::int32_t, 3> box_hi{};
     int reach_leaves = 1;
-    std::vector<std::uint32_t> order;  // particles sorted by cell
+    std::vector<std::uint32_t> order;  // input index of each particle in cell order
     std::unordered_map<std::uint64_t, std::pair<std::uint32_t, std::uint32_t>> cells;
     std::vector<Coord> cell_origins;
 };
@@ -155,53 +160,82 @@ std::array<std::int32_t, 2> reach_range(const Gather& g, double x, std::int32_t 
     return {std::max(first, lo), std::min(last, hi)};
 }
 
-// One particle's weights along one axis: squared distance and Gaussian factor per voxel.
+// One particle's weights along one axis over at most `N` voxels: squared distance and Gaussian
+// factor per voxel. Left uninitialised: only range[0] … range[1] are written and read.
+template <int N>
 struct AxisWeights {
-    std::array<std::int32_t, 2> range{};
-    std::array<double, 64> d2{};
-    std::array<double, 64> e{};
+    std::array<std::int32_t, 2> range;
+    std::array<double, N> d2;
+    std::array<double, N> e;
 };
 
-void axis_weights(const Gather& g, double x, AxisWeights& w) {
-    for (std::int32_t t = w.range[0]; t <= w.range[1]; ++t) {
-        const double d = t * g.h - x;
-        w.d2[t - w.range[0]] = d * d;
-        w.e[t - w.range[0]] = std::exp(-d * d * g.inv_two_w2);
+// The factors exp(−dₜ²/2W²), dₜ = tH − x, along a range by the recurrence of fast Gaussian
+// gridding: eₜ₊₁ = eₜ qₜ, qₜ₊₁ = qₜ γ with γ = exp(−H²/W²): two exponentials per range, not
+// one per voxel (a few ulp apart from the direct form over at most 64 voxels).
+template <int N>
+void axis_weights(const Gather& g, double x, AxisWeights<N>& w) {
+    const double d0 = w.range[0] * g.h - x;
+    double e = std::exp(-d0 * d0 * g.inv_two_w2);
+    double q = std::exp(-(2.0 * d0 * g.h + g.h * g.h) * g.inv_two_w2);
+    for (int t = 0; t <= w.range[1] - w.range[0]; ++t) {
+        const double d = d0 + t * g.h;
+        w.d2[t] = d * d;
+        w.e[t] = e;
+        e *= q;
+        q *= g.gamma;
     }
 }
 
-// Adds particle i's weighted channels to the voxels of the leaf at `o` it reaches.
-void deposit(const Gather& g, std::size_t i, const Coord& o, double* sums, grid::ActiveMask& mask) {
-    std::array<AxisWeights, 3> w;
+// Particle i's ranges inside the leaf at `o` (and the box); false when it misses the leaf.
+// Most particles of the cells around a leaf do, so this comes before any weight.
+bool leaf_ranges(const Gather& g, const float* x, const Coord& o,
+                 std::array<AxisWeights<kLeafDim>, 3>& w) {
     for (int a = 0; a < 3; ++a) {
-        w[a].range = reach_range(g, g.particles->position[3 * i + a],
-                                 std::max(o[a], g.box_lo[a]), std::min(o[a] + kLeafDim - 1, g.box_hi[a]));
+        w[a].range = reach_range(g, x[a], std::max(o[a], g.box_lo[a]),
+                                 std::min(o[a] + kLeafDim - 1, g.box_hi[a]));
         if (w[a].range[0] > w[a].range[1]) {
-            return;
+            return false;
         }
-        axis_weights(g, g.particles->position[3 * i + a], w[a]);
     }
+    return true;
+}
+
+// Adds particle i's weighted channels (C of them) to the voxels of the leaf at `o` within its
+// cut-off ball. C is a template argument so the channel loop unrolls.
+template <int C>
+void deposit(const Gather& g, std::size_t i, const Coord& o, double* sums, grid::ActiveMask& mask) {
+    std::array<AxisWeights<kLeafDim>, 3> w;  // NOLINT(cppcoreguidelines-pro-type-member-init)
+    const float* x = &g.sorted.position[3 * i];
+    if (!leaf_ranges(g, x, o, w)) {
+        return;
+    }
+    for (int a = 0; a < 3; ++a) {
+        axis_weights(g, x[a], w[a]);
+    }
+    const int channels = C > 0 ? C : g.layout->count;
     const double r2 = g.reach * g.reach;
-    const double* q = &g.q[i * static_cast<std::size_t>(g.channels)];
-    for (std::int32_t x = w[0].range[0]; x <= w[0].range[1]; ++x) {
-        const int ix = x - w[0].range[0];
-        for (std::int32_t y = w[1].range[0]; y <= w[1].range[1]; ++y) {
-            const int iy = y - w[1].range[0];
+    std::array<double, detail::ChannelLayout::kMaxChannels> q;  // NOLINT: filled next
+    detail::channel_row(*g.layout, g.sorted, i, q.data());
+    const int nz = w[2].range[1] - w[2].range[0];
+    for (int ix = 0; ix <= w[0].range[1] - w[0].range[0]; ++ix) {
+        for (int iy = 0; iy <= w[1].range[1] - w[1].range[0]; ++iy) {
             const double rxy = w[0].d2[ix] + w[1].d2[iy];
-            if (rxy >= r2) {
+            // The z values inside the ball are one run: d² is convex along z.
+            int z0 = 0;
+            int z1 = nz;
+            while (z0 <= z1 && rxy + w[2].d2[z0] >= r2) ++z0;
+            while (z1 >= z0 && rxy + w[2].d2[z1] >= r2) --z1;
+            if (z0 > z1) {
                 continue;
             }
             const double wxy = g.scale[i] * w[0].e[ix] * w[1].e[iy];
-            for (std::int32_t z = w[2].range[0]; z <= w[2].range[1]; ++z) {
-                const int iz = z - w[2].range[0];
-                if (rxy + w[2].d2[iz] >= r2) {
-                    continue;
-                }
+            const int row = grid::leaf_offset(w[0].range[0] + ix, w[1].range[0] + iy,
+                                              w[2].range[0]);
+            for (int iz = z0; iz <= z1; ++iz) {
                 const double weight = wxy * w[2].e[iz];
-                const int offset = grid::leaf_offset(x, y, z);
-                mask.set(offset);
-                double* s = sums + static_cast<std::size_t>(offset) * g.channels;
-                for (int c = 0; c < g.channels; ++c) {
+                mask.set(row + iz);
+                double* s = sums + static_cast<std::size_t>(row + iz) * channels;
+                for (int c = 0; c < channels; ++c) {
                     s[c] += weight * q[c];
                 }
             }
@@ -209,12 +243,23 @@ void deposit(const Gather& g, std::size_t i, const Coord& o, double* sums, grid:
     }
 }
 
+using DepositFn = void (*)(const Gather&, std::size_t, const Coord&, double*, grid::ActiveMask&);
+
+// The deposit for `channels` channels: unrolled up to 16, generic beyond.
+DepositFn deposit_for(int channels) {
+    static constexpr std::array<DepositFn, 17> kUnrolled{
+        &deposit<0>,  &deposit<1>,  &deposit<2>,  &deposit<3>,  &deposit<4>,  &deposit<5>,
+        &deposit<6>,  &deposit<7>,  &deposit<8>,  &deposit<9>,  &deposit<10>, &deposit<11>,
+        &deposit<12>, &deposit<13>, &deposit<14>, &deposit<15>, &deposit<16>};
+    return channels <= 16 ? kUnrolled[static_cast<std::size_t>(channels)] : &deposit<0>;
+}
+
 // The sum of particle i's kernel factors over every voxel centre in its ball (for --conserve).
 double discrete_weight(const Gather& g, std::size_t i) {
     constexpr std::int32_t kUnbounded = std::numeric_limits<std::int32_t>::max() / 2;
-    std::array<AxisWeights, 3> w;
+    std::array<AxisWeights<64>, 3> w;  // NOLINT(cppcoreguidelines-pro-type-member-init)
     for (int a = 0; a < 3; ++a) {
-        const double x = g.particles->position[3 * i + a];
+        const double x = g.sorted.position[3 * i + a];
         w[a].range = reach_range(g, x, -kUnbounded, kUnbounded);
         if (w[a].range[1] - w[a].range[0] >= 64) {
             throw ValueError("the cut-off reaches more than 64 voxels: raise the voxel size");
@@ -260,22 +305,21 @@ Coord leaf_of_particle(const Gather& g, std::size_t i) {
 // Sorts the particles by the leaf-sized cell of their nearest voxel.
 void bin_particles(Gather& g) {
     const std::size_t n = g.particles->count();
-    std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(n);
-    std::vector<Coord> origin(n);
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed;
+    resize_large(keyed, n);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const auto& r) {
         for (std::size_t i = r.begin(); i < r.end(); ++i) {
-            origin[i] = leaf_of_particle(g, i);
-            keyed[i] = {cell_key(origin[i]), static_cast<std::uint32_t>(i)};
+            keyed[i] = {cell_key(leaf_of_particle(g, i)), static_cast<std::uint32_t>(i)};
         }
     });
     tbb::parallel_sort(keyed.begin(), keyed.end());
-    g.order.resize(n);
+    resize_large(g.order, n);
     for (std::size_t k = 0; k < n; ++k) {
         g.order[k] = keyed[k].second;
         if (k == 0 || keyed[k].first != keyed[k - 1].first) {
             g.cells.emplace(keyed[k].first, std::pair<std::uint32_t, std::uint32_t>(
                                                 static_cast<std::uint32_t>(k), 0));
-            g.cell_origins.push_back(origin[keyed[k].second]);
+            g.cell_origins.push_back(leaf_of_particle(g, keyed[k].second));
         }
         g.cells[keyed[k].first].second = static_cast<std::uint32_t>(k + 1);
     }
@@ -311,10 +355,25 @@ std::vector<Coord> candidate_leaves(const Gather& g) {
     return out;
 }
 
+// Where a particle's centre must lie to reach the voxels of the leaf at `o` (inside the box):
+// a slightly wide window, so the test only rejects; leaf_ranges decides exactly.
+std::array<float, 6> reach_window(const Gather& g, const Coord& o) {
+    std::array<float, 6> w{};
+    const double slack = g.reach + 1e-6 * g.h;
+    for (int a = 0; a < 3; ++a) {
+        w[a] = static_cast<float>(std::max(o[a], g.box_lo[a]) * g.h - slack);
+        w[3 + a] = static_cast<float>(std::min(o[a] + kLeafDim - 1, g.box_hi[a]) * g.h + slack);
+    }
+    return w;
+}
+
 // The channel sums of one leaf over the particles of the cells around it.
 void gather_leaf(const Gather& g, const Coord& o, std::vector<double>& sums,
                  grid::ActiveMask& mask) {
     std::fill(sums.begin(), sums.end(), 0.0);
+    const DepositFn add = deposit_for(g.layout->count);
+    const auto window = reach_window(g, o);
+    const float* x = g.sorted.position.data();
     const int l = g.reach_leaves;
     for (int dx = -l; dx <= l; ++dx) {
         for (int dy = -l; dy <= l; ++dy) {
@@ -325,7 +384,12 @@ void gather_leaf(const Gather& g, const Coord& o, std::vector<double>& sums,
                     continue;
                 }
                 for (auto k = it->second.first; k < it->second.second; ++k) {
-                    deposit(g, g.order[k], o, sums.data(), mask);
+                    const float* p = x + 3 * static_cast<std::size_t>(k);
+                    if (p[0] < window[0] || p[0] > window[3] || p[1] < window[1] ||
+                        p[1] > window[4] || p[2] < window[2] || p[2] > window[5]) {
+                        continue;
+                    }
+                    add(g, k, o, sums.data(), mask);
                 }
             }
         }
@@ -359,6 +423,10 @@ void check_settings(const CgParticles& p, const CoarseGrainSettings& s) {
         throw ValueError(fmt::format("voxel size {}, width {} and cut-off {} must be positive "
                                      "and finite", s.voxel_size, k.width, k.cutoff));
     }
+    if (k.cutoff > 10.0) {
+        throw ValueError(fmt::format("cut-off {} widths: at most 10 (the Gaussian is below 1e-21 "
+                                     "of its peak there)", k.cutoff));
+    }
     if (k.reach() / s.voxel_size > 30.0) {
         throw ValueError(fmt::format("the cut-off C·W = {} m spans more than 30 voxels of {} m: "
                                      "raise the voxel size or lower the width", k.reach(),
@@ -371,28 +439,64 @@ void check_settings(const CgParticles& p, const CoarseGrainSettings& s) {
     }
 }
 
+// `values` (components per particle) in cell order.
+std::span<const float> permute(Gather& g, std::span<const float> values, int components) {
+    if (values.empty()) {
+        return {};
+    }
+    const auto c = static_cast<std::size_t>(components);
+    auto& out = g.columns.emplace_back();
+    resize_large(out, g.order.size() * c);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, g.order.size(), 4096), [&](const auto& r) {
+        for (std::size_t k = r.begin(); k < r.end(); ++k) {
+            std::copy_n(&values[g.order[k] * c], c, &out[k * c]);
+        }
+    });
+    return out;
+}
+
+// The particle arrays the channels read, in cell order; the others stay empty.
+void sort_particles(Gather& g) {
+    const auto& p = *g.particles;
+    const auto& l = *g.layout;
+    g.columns.reserve(6 + p.attributes.size());  // views stay valid: no reallocation
+    g.sorted.position = permute(g, p.position, 3);
+    g.sorted.radius = permute(g, p.radius, 1);
+    g.sorted.mass = permute(g, p.mass, 1);
+    if (l.momentum >= 0) g.sorted.velocity = permute(g, p.velocity, 3);
+    if (l.spin >= 0) g.sorted.angular_velocity = permute(g, p.angular_velocity, 3);
+    for (const auto& a : p.attributes) {
+        const bool used = std::any_of(l.means.begin(), l.means.end(), [&](const auto& m) {
+            return &p.attributes[m.attribute] == &a;
+        });
+        g.sorted.attributes.push_back(
+            {a.name, a.components, used ? permute(g, a.values, a.components) : std::span<const float>{}});
+    }
+}
+
 Gather prepare(const CgParticles& p, const detail::ChannelLayout& layout,
                const CoarseGrainSettings& s) {
     Gather g;
     g.particles = &p;
-    g.channels = layout.count;
-    g.q = detail::particle_channels(layout, p);
+    g.layout = &layout;
     g.h = s.voxel_size;
     g.reach = s.kernel.reach();
     g.inv_two_w2 = 0.5 / (s.kernel.width * s.kernel.width);
+    g.gamma = std::exp(-2.0 * g.h * g.h * g.inv_two_w2);
     g.reach_leaves = static_cast<int>(std::ceil((std::ceil(g.reach / g.h) + 1.0) / kLeafDim));
     set_box(g, s);
-    g.scale.assign(p.count(), 1.0 / s.kernel.normalisation());
+    bin_particles(g);
+    sort_particles(g);
+    assign_large(g.scale, p.count(), 1.0 / s.kernel.normalisation());
     if (s.conserve) {
         const double cell = g.h * g.h * g.h;
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, p.count(), 1024), [&](const auto& r) {
-            for (std::size_t i = r.begin(); i < r.end(); ++i) {
-                const double sum = discrete_weight(g, i);
-                g.scale[i] = sum > 0.0 ? 1.0 / (sum * cell) : 0.0;
+            for (std::size_t k = r.begin(); k < r.end(); ++k) {
+                const double sum = discrete_weight(g, k);
+                g.scale[k] = sum > 0.0 ? 1.0 / (sum * cell) : 0.0;
             }
         });
     }
-    bin_particles(g);
     return g;
 }
 
@@ -437,12 +541,12 @@ std::vector<grid::VoxelGrid> coarse_grain(const CgParticles& particles,
     std::vector<grid::ActiveMask> masks(leaves.size());
     auto grids = detail::make_grids(fields, particles, leaves.size());
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, leaves.size(), 1), [&](const auto& r) {
-        std::vector<double> sums(static_cast<std::size_t>(kLeafVoxels) * g.channels);
+        std::vector<double> sums(static_cast<std::size_t>(kLeafVoxels) * layout.count);
         for (std::size_t n = r.begin(); n < r.end(); ++n) {
             gather_leaf(g, leaves[n], sums, masks[n]);
             for (int o = 0; o < kLeafVoxels; ++o) {
                 if (masks[n].test(o)) {
-                    detail::finish_voxel(fields, layout, &sums[static_cast<std::size_t>(o) * g.channels],
+                    detail::finish_voxel(fields, layout, &sums[static_cast<std::size_t>(o) * layout.count],
                                          n * kLeafVoxels + static_cast<std::size_t>(o), grids);
                 }
             }

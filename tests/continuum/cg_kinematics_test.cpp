@@ -16,8 +16,12 @@ namespace {
 struct CaseParticles {
     std::vector<float> position, radius, mass, velocity;
     CgParticles view() const {
-        return {.position = position, .radius = radius, .mass = mass, .velocity = velocity,
-                .angular_velocity = {}, .attributes = {}};
+        return {.position = position,
+                .radius = radius,
+                .mass = mass,
+                .velocity = velocity,
+                .angular_velocity = {},
+                .attributes = {}};
     }
 };
 
@@ -29,8 +33,8 @@ CaseParticles from_state(const generate::ParticleState& s) {
             p.velocity.push_back(static_cast<float>(s.velocity[i][a]));
         }
         p.radius.push_back(static_cast<float>(s.radius[i]));
-        p.mass.push_back(static_cast<float>(2500.0 * 4.0 / 3.0 * std::numbers::pi *
-                                            std::pow(s.radius[i], 3)));
+        p.mass.push_back(
+            static_cast<float>(2500.0 * 4.0 / 3.0 * std::numbers::pi * std::pow(s.radius[i], 3)));
     }
     return p;
 }
@@ -55,7 +59,8 @@ void for_each_active(const grid::VoxelGrid& g, Visit visit) {
     const auto& t = *g.topology;
     for (std::size_t n = 0; n < t.leaf_count(); ++n) {
         for (int o = 0; o < grid::kLeafVoxels; ++o) {
-            if (!t.masks()[n].test(o)) continue;
+            if (!t.masks()[n].test(o))
+                continue;
             const grid::Coord v{t.origins()[n][0] + (o >> 6), t.origins()[n][1] + ((o >> 3) & 7),
                                 t.origins()[n][2] + (o & 7)};
             visit(v, n * grid::kLeafVoxels + static_cast<std::size_t>(o));
@@ -66,9 +71,12 @@ void for_each_active(const grid::VoxelGrid& g, Visit visit) {
 TEST(CoarseGrainKinematics, ARigidlyRotatingBedGivesOmegaCrossRAndOnlyItsKernelSpread) {
     const generate::RigidRotation bed({.particles = 0, .seed = 1});
     const auto p = from_state(bed.particles(0.37));
-    const CoarseGrainSettings s{.voxel_size = 0.004, .kernel = {.width = 0.004, .cutoff = 3.0},
-                                .conserve = false, .box = std::nullopt};
-    const auto grids = coarse_grain(p.view(), parse_fields("solid_fraction,velocity,granular_temperature"), s);
+    const CoarseGrainSettings s{.voxel_size = 0.004,
+                                .kernel = {.width = 0.004, .cutoff = 3.0},
+                                .conserve = false,
+                                .box = std::nullopt};
+    const auto grids =
+        coarse_grain(p.view(), parse_fields("solid_fraction,velocity,granular_temperature"), s);
     const double omega = generate::RigidRotation::kOmega;
     const double top_speed = omega * generate::RigidRotation::kCylinderRadius;
     const double margin = s.kernel.reach();
@@ -102,8 +110,10 @@ TEST(CoarseGrainKinematics, ARigidlyRotatingBedGivesOmegaCrossRAndOnlyItsKernelS
 TEST(CoarseGrainKinematics, PlaneShearGivesTheLinearProfile) {
     const generate::SimpleShear box({.particles = 0, .seed = 2});
     const auto p = from_state(box.particles(0.21));
-    const CoarseGrainSettings s{.voxel_size = 0.004, .kernel = {.width = 0.004, .cutoff = 3.0},
-                                .conserve = false, .box = std::nullopt};
+    const CoarseGrainSettings s{.voxel_size = 0.004,
+                                .kernel = {.width = 0.004, .cutoff = 3.0},
+                                .conserve = false,
+                                .box = std::nullopt};
     const auto grids = coarse_grain(p.view(), parse_fields("velocity"), s);
     const double margin = s.kernel.reach();
     const double top_speed =

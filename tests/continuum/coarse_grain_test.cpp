@@ -69,7 +69,8 @@ std::vector<BruteParticle> rough_cloud(std::size_t n, std::uint64_t seed) {
     for (std::size_t i = 0; i < n; ++i) {
         BruteParticle p;
         p.x = {u(rng), u(rng), u(rng) * 0.5};
-        if (i % 7 == 3 && !ps.empty()) p.x = ps.back().x;  // coincident pair
+        if (i % 7 == 3 && !ps.empty())
+            p.x = ps.back().x;  // coincident pair
         p.v = {2.0 * p.x[2] + jitter(rng), jitter(rng), 0.3 + jitter(rng)};
         p.r = radius(rng);
         p.m = 2500.0 * 4.0 / 3.0 * std::numbers::pi * std::pow(p.r, 3);
@@ -80,7 +81,8 @@ std::vector<BruteParticle> rough_cloud(std::size_t n, std::uint64_t seed) {
 
 const grid::VoxelGrid& named(const std::vector<grid::VoxelGrid>& grids, const std::string& name) {
     for (const auto& g : grids) {
-        if (g.name == name) return g;
+        if (g.name == name)
+            return g;
     }
     throw ValueError("no grid " + name);
 }
@@ -115,10 +117,15 @@ TEST(GaussianKernel, IntegratesToOneOverItsBall) {
 
 TEST(CoarseGrain, ParticleOnAVoxelCentreGivesPhiOfZeroThere) {
     const double h = 0.002;
-    const Owned o{.position = {5 * 0.002f, -3 * 0.002f, 7 * 0.002f}, .radius = {0.001f},
-                  .mass = {0.5f}, .velocity = {1, 2, 3}, .type = {1}};
-    CoarseGrainSettings s{.voxel_size = h, .kernel = {.width = 0.003, .cutoff = 3.0},
-                          .conserve = false, .box = std::nullopt};
+    const Owned o{.position = {5 * 0.002f, -3 * 0.002f, 7 * 0.002f},
+                  .radius = {0.001f},
+                  .mass = {0.5f},
+                  .velocity = {1, 2, 3},
+                  .type = {1}};
+    CoarseGrainSettings s{.voxel_size = h,
+                          .kernel = {.width = 0.003, .cutoff = 3.0},
+                          .conserve = false,
+                          .box = std::nullopt};
     const auto grids = coarse_grain(o.view(), parse_fields("number_density,density,velocity"), s);
     const double phi0 = 1.0 / s.kernel.normalisation();
     const auto at = [&](const char* name) {
@@ -136,8 +143,10 @@ TEST(CoarseGrain, ParticleOnAVoxelCentreGivesPhiOfZeroThere) {
 TEST(CoarseGrain, EqualsABruteForceEvaluationAtRandomVoxels) {
     const auto ps = rough_cloud(3000, 7);
     const auto o = own(ps);
-    const CoarseGrainSettings s{.voxel_size = 0.002, .kernel = {.width = 0.003, .cutoff = 3.0},
-                                .conserve = false, .box = std::nullopt};
+    const CoarseGrainSettings s{.voxel_size = 0.002,
+                                .kernel = {.width = 0.003, .cutoff = 3.0},
+                                .conserve = false,
+                                .box = std::nullopt};
     const auto fields = parse_fields(
         "number_density,density,solid_fraction,momentum,velocity,granular_temperature,"
         "kinetic_stress,kinetic_pressure,mean:type");
@@ -152,7 +161,8 @@ TEST(CoarseGrain, EqualsABruteForceEvaluationAtRandomVoxels) {
         const auto want = brute_force(ps, s.kernel, centre(v, s.voxel_size));
         ASSERT_EQ(grids.front().active(v[0], v[1], v[2]), want.active)
             << "voxel " << v[0] << " " << v[1] << " " << v[2];
-        if (!want.active) continue;
+        if (!want.active)
+            continue;
         ++active;
         const auto f = [&](const char* n, int c = 0) {
             return double{named(grids, n).voxel(v[0], v[1], v[2], c)};
@@ -166,15 +176,16 @@ TEST(CoarseGrain, EqualsABruteForceEvaluationAtRandomVoxels) {
         }
         // The one-pass sums Σ m v v φ − ρ u u cancel down from the raw second moment: their
         // error is a rounding of that, not of the (possibly zero) fluctuation.
-        const double raw = want.rho * (want.velocity[0] * want.velocity[0] +
-                                       want.velocity[1] * want.velocity[1] +
-                                       want.velocity[2] * want.velocity[2]);
+        const double raw =
+            want.rho * (want.velocity[0] * want.velocity[0] + want.velocity[1] * want.velocity[1] +
+                        want.velocity[2] * want.velocity[2]);
         expect_close(f("granular_temperature"), want.temperature, 1e-3 * raw / want.rho, "T");
         const double p = (want.stress[0] + want.stress[1] + want.stress[2]) / 3.0;
         expect_close(f("kinetic_pressure"), p, 1e-3 * raw, "pressure");
         const char* stress[] = {"kinetic_stress_xx", "kinetic_stress_yy", "kinetic_stress_zz",
                                 "kinetic_stress_xy", "kinetic_stress_xz", "kinetic_stress_yz"};
-        for (int c = 0; c < 6; ++c) expect_close(f(stress[c]), want.stress[c], 1e-3 * (p + raw), stress[c]);
+        for (int c = 0; c < 6; ++c)
+            expect_close(f(stress[c]), want.stress[c], 1e-3 * (p + raw), stress[c]);
         EXPECT_GE(f("mean:type"), 1.0 - 1e-6);
         EXPECT_LE(f("mean:type"), 2.0 + 1e-6);
     }
@@ -183,7 +194,8 @@ TEST(CoarseGrain, EqualsABruteForceEvaluationAtRandomVoxels) {
 
 double total(const grid::VoxelGrid& g) {
     double sum = 0.0;
-    for (const float v : g.values) sum += v;
+    for (const float v : g.values)
+        sum += v;
     return sum * std::pow(g.voxel_size(), 3);
 }
 
@@ -197,8 +209,10 @@ TEST(CoarseGrain, ConservesVolumeAndMassForWidthsOfHalfAVoxelAndMore) {
     }
     const double h = 0.002;
     for (const double w : {0.5 * h, h, 2.0 * h}) {
-        CoarseGrainSettings s{.voxel_size = h, .kernel = {.width = w, .cutoff = 3.0},
-                              .conserve = false, .box = std::nullopt};
+        CoarseGrainSettings s{.voxel_size = h,
+                              .kernel = {.width = w, .cutoff = 3.0},
+                              .conserve = false,
+                              .box = std::nullopt};
         const auto grids = coarse_grain(o.view(), parse_fields("solid_fraction,density"), s);
         EXPECT_NEAR(total(grids[0]), volume, 1e-3 * volume) << "W = " << w;
         EXPECT_NEAR(total(grids[1]), mass, 1e-3 * mass) << "W = " << w;
@@ -207,16 +221,20 @@ TEST(CoarseGrain, ConservesVolumeAndMassForWidthsOfHalfAVoxelAndMore) {
         EXPECT_NEAR(total(exact[0]), volume, 1e-6 * volume) << "W = " << w << ", conserve";
     }
     // Narrower than half a voxel the continuous weights miss mass; --conserve does not.
-    CoarseGrainSettings narrow{.voxel_size = h, .kernel = {.width = 0.3 * h, .cutoff = 3.0},
-                               .conserve = true, .box = std::nullopt};
+    CoarseGrainSettings narrow{.voxel_size = h,
+                               .kernel = {.width = 0.3 * h, .cutoff = 3.0},
+                               .conserve = true,
+                               .box = std::nullopt};
     EXPECT_NEAR(total(coarse_grain(o.view(), parse_fields("solid_fraction"), narrow)[0]), volume,
                 1e-6 * volume);
 }
 
 TEST(CoarseGrain, TheBoxKeepsExactlyItsVoxelsAndTheirValues) {
     const auto o = own(rough_cloud(1500, 5));
-    CoarseGrainSettings s{.voxel_size = 0.002, .kernel = {.width = 0.003, .cutoff = 3.0},
-                          .conserve = false, .box = std::nullopt};
+    CoarseGrainSettings s{.voxel_size = 0.002,
+                          .kernel = {.width = 0.003, .cutoff = 3.0},
+                          .conserve = false,
+                          .box = std::nullopt};
     const auto fields = parse_fields("solid_fraction,velocity");
     const auto all = coarse_grain(o.view(), fields, s);
     s.box = std::array<double, 6>{-0.01, 0.0, 0.0, 0.021, 0.0105, 0.011};
@@ -239,20 +257,26 @@ TEST(CoarseGrain, TheBoxKeepsExactlyItsVoxelsAndTheirValues) {
 TEST(CoarseGrain, RefusesFieldsTheParticlesCannotGive) {
     Owned o = own(rough_cloud(10, 1));
     o.velocity.clear();
-    const CoarseGrainSettings s{.voxel_size = 0.002, .kernel = {.width = 0.003, .cutoff = 3.0},
-                                .conserve = false, .box = std::nullopt};
+    const CoarseGrainSettings s{.voxel_size = 0.002,
+                                .kernel = {.width = 0.003, .cutoff = 3.0},
+                                .conserve = false,
+                                .box = std::nullopt};
     EXPECT_THROW((void)coarse_grain(o.view(), parse_fields("velocity"), s), ValueError);
     EXPECT_THROW((void)coarse_grain(o.view(), parse_fields("mean:colour"), s), ValueError);
     EXPECT_THROW((void)parse_fields("solid_fraction,speed"), ValueError);
     EXPECT_THROW((void)coarse_grain(o.view(), parse_fields("density"),
-                                    {.voxel_size = 1e-6, .kernel = {.width = 0.003, .cutoff = 3.0},
-                                     .conserve = false, .box = std::nullopt}),
+                                    {.voxel_size = 1e-6,
+                                     .kernel = {.width = 0.003, .cutoff = 3.0},
+                                     .conserve = false,
+                                     .box = std::nullopt}),
                  ValueError);
 }
 
 TEST(TimeAverage, AveragesDensitiesOverEveryStepAndIntensiveFieldsWhereActive) {
-    const CoarseGrainSettings s{.voxel_size = 0.002, .kernel = {.width = 0.002, .cutoff = 3.0},
-                                .conserve = false, .box = std::nullopt};
+    const CoarseGrainSettings s{.voxel_size = 0.002,
+                                .kernel = {.width = 0.002, .cutoff = 3.0},
+                                .conserve = false,
+                                .box = std::nullopt};
     const auto fields = parse_fields("solid_fraction,velocity");
     std::vector<std::vector<grid::VoxelGrid>> steps;
     TimeAverage average(fields, s.voxel_size);

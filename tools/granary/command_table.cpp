@@ -20,6 +20,8 @@ const std::vector<Command>& commands() {
         {"export", "Write store steps as VTK files for ParaView (.vtp, .pvd)", &setup_export},
         {"render", "Render steps of a store to EXR or PNG (Embree reference ray tracer)",
          &setup_render},
+        {"grid", "Coarse-grain store steps into continuum fields on OpenVDB grids (.vdb)",
+         &setup_grid},
         {"compare", "Compare two rendered framebuffers (.exr): ids, depth, colour", &setup_compare},
         {"streamlines", "Write streamlines of a velocity grid (.vdb) as .vtp", &setup_streamlines},
         {"isosurface", "Write the iso-surface of a grid (.vdb) as a triangle mesh (.vtp, .obj)",

@@ -38,6 +38,7 @@ Action setup_export(CLI::App& app);
 Action setup_verify(CLI::App& app);
 Action setup_compare(CLI::App& app);
 Action setup_render(CLI::App& app);
+Action setup_grid(CLI::App& app);
 Action setup_streamlines(CLI::App& app);
 Action setup_isosurface(CLI::App& app);
 

@@ -28,8 +28,9 @@ int take(int& count, int n) {
 
 void require_velocity(const CgParticles& particles) {
     if (particles.velocity.size() != 3 * particles.count()) {
-        throw ValueError("momentum, velocity, granular_temperature and kinetic stress need a "
-                         "'velocity' attribute, which the particles do not have");
+        throw ValueError(
+            "momentum, velocity, granular_temperature and kinetic stress need a "
+            "'velocity' attribute, which the particles do not have");
     }
 }
 
@@ -41,8 +42,9 @@ std::size_t find_attribute(const CgParticles& particles, const std::string& name
         }
         names.push_back(particles.attributes[a].name);
     }
-    throw ValueError(fmt::format("mean:{}: no attribute '{}'; the particles have: {}", name, name,
-                                 names.empty() ? "none" : fmt::format("{}", fmt::join(names, ", "))));
+    throw ValueError(
+        fmt::format("mean:{}: no attribute '{}'; the particles have: {}", name, name,
+                    names.empty() ? "none" : fmt::format("{}", fmt::join(names, ", "))));
 }
 
 }  // namespace
@@ -55,25 +57,27 @@ ChannelLayout plan_channels(const std::vector<FieldRequest>& fields, const CgPar
     for (const auto& f : fields) {
         velocity = velocity || needs_velocity(f.field);
         stress = stress || f.field == Field::kinetic_stress;
-        energy = energy || f.field == Field::granular_temperature ||
-                 f.field == Field::kinetic_pressure;
+        energy =
+            energy || f.field == Field::granular_temperature || f.field == Field::kinetic_pressure;
         if (f.field == Field::number_density && l.number == ChannelLayout::kNone) {
             l.number = take(l.count, 1);
         } else if (f.field == Field::solid_fraction && l.volume == ChannelLayout::kNone) {
             l.volume = take(l.count, 1);
         } else if (f.field == Field::angular_velocity && l.spin == ChannelLayout::kNone) {
             if (particles.angular_velocity.size() != 3 * particles.count()) {
-                throw ValueError("angular_velocity needs an 'angular_velocity' attribute, which "
-                                 "the particles do not have");
+                throw ValueError(
+                    "angular_velocity needs an 'angular_velocity' attribute, which "
+                    "the particles do not have");
             }
             l.spin = take(l.count, 3);
         } else if (f.field == Field::mean_attribute) {
             const auto a = find_attribute(particles, f.attribute);
             const int components = particles.attributes[a].components;
             if (components != 1 && components != 3) {
-                throw ValueError(fmt::format("mean:{}: '{}' has {} components; a mean grid is "
-                                             "of a scalar or a vector attribute", f.attribute,
-                                             f.attribute, components));
+                throw ValueError(
+                    fmt::format("mean:{}: '{}' has {} components; a mean grid is "
+                                "of a scalar or a vector attribute",
+                                f.attribute, f.attribute, components));
             }
             l.means.push_back({take(l.count, components), components, a});
         }
@@ -103,12 +107,16 @@ ChannelLayout plan_channels(const std::vector<FieldRequest>& fields, const CgPar
 void channel_row(const ChannelLayout& l, const CgParticles& p, std::size_t i, double* out) {
     const double m = p.mass[i];
     const double r = p.radius[i];
-    if (l.number >= 0) out[l.number] = 1.0;
-    if (l.mass >= 0) out[l.mass] = m;
-    if (l.volume >= 0) out[l.volume] = 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    if (l.number >= 0)
+        out[l.number] = 1.0;
+    if (l.mass >= 0)
+        out[l.mass] = m;
+    if (l.volume >= 0)
+        out[l.volume] = 4.0 / 3.0 * std::numbers::pi * r * r * r;
     if (l.momentum >= 0) {
         const float* v = &p.velocity[3 * i];
-        for (int a = 0; a < 3; ++a) out[l.momentum + a] = m * v[a];
+        for (int a = 0; a < 3; ++a)
+            out[l.momentum + a] = m * v[a];
         if (l.energy >= 0) {
             out[l.energy] = m * (double{v[0]} * v[0] + double{v[1]} * v[1] + double{v[2]} * v[2]);
         }
@@ -117,7 +125,8 @@ void channel_row(const ChannelLayout& l, const CgParticles& p, std::size_t i, do
         }
     }
     if (l.spin >= 0) {
-        for (int a = 0; a < 3; ++a) out[l.spin + a] = m * p.angular_velocity[3 * i + a];
+        for (int a = 0; a < 3; ++a)
+            out[l.spin + a] = m * p.angular_velocity[3 * i + a];
     }
     for (const auto& mean : l.means) {
         const auto& attr = p.attributes[mean.attribute];
@@ -131,8 +140,8 @@ std::vector<grid::VoxelGrid> make_grids(const std::vector<FieldRequest>& fields,
                                         const CgParticles& particles, std::size_t leaves) {
     std::vector<grid::VoxelGrid> out;
     const auto add = [&](std::string name, int components) {
-        out.push_back({.name = std::move(name), .components = components, .topology = nullptr,
-                       .values = {}});
+        out.push_back(
+            {.name = std::move(name), .components = components, .topology = nullptr, .values = {}});
         assign_large(out.back().values, leaves * grid::kLeafVoxels * components, 0.0f);
     };
     const auto names = grid_names(fields);
@@ -161,7 +170,8 @@ double fluctuation(const double* sums, const ChannelLayout& l, int a, int b) {
     const double* p = sums + l.momentum;
     const double raw = sums[l.second_moment + [&] {
         for (int s = 0; s < 6; ++s) {
-            if (kStressAxes[s][0] == a && kStressAxes[s][1] == b) return s;
+            if (kStressAxes[s][0] == a && kStressAxes[s][1] == b)
+                return s;
         }
         return 0;
     }()];
@@ -175,10 +185,9 @@ double fluctuation_energy(const double* sums, const ChannelLayout& l) {
         return 0.0;
     }
     const double* p = sums + l.momentum;
-    const double e = l.second_moment >= 0
-                         ? sums[l.second_moment] + sums[l.second_moment + 1] +
-                               sums[l.second_moment + 2]
-                         : sums[l.energy];
+    const double e = l.second_moment >= 0 ? sums[l.second_moment] + sums[l.second_moment + 1] +
+                                                sums[l.second_moment + 2]
+                                          : sums[l.energy];
     return std::max(0.0, e - (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]) / rho);
 }
 
@@ -199,19 +208,30 @@ void finish_voxel(const std::vector<FieldRequest>& fields, const ChannelLayout& 
     for (const auto& f : fields) {
         auto& out = grids[g];
         switch (f.field) {
-            case Field::number_density: out.values[voxel] = static_cast<float>(sums[l.number]); break;
-            case Field::density: out.values[voxel] = static_cast<float>(rho); break;
-            case Field::solid_fraction: out.values[voxel] = static_cast<float>(sums[l.volume]); break;
+            case Field::number_density:
+                out.values[voxel] = static_cast<float>(sums[l.number]);
+                break;
+            case Field::density:
+                out.values[voxel] = static_cast<float>(rho);
+                break;
+            case Field::solid_fraction:
+                out.values[voxel] = static_cast<float>(sums[l.volume]);
+                break;
             case Field::momentum:
                 for (int a = 0; a < 3; ++a) {
                     out.values[voxel * 3 + a] = static_cast<float>(sums[l.momentum + a]);
                 }
                 break;
-            case Field::velocity: put_ratio(out, voxel, sums, l.momentum, 3, rho); break;
-            case Field::angular_velocity: put_ratio(out, voxel, sums, l.spin, 3, rho); break;
+            case Field::velocity:
+                put_ratio(out, voxel, sums, l.momentum, 3, rho);
+                break;
+            case Field::angular_velocity:
+                put_ratio(out, voxel, sums, l.spin, 3, rho);
+                break;
             case Field::granular_temperature:
                 out.values[voxel] =
-                    rho > 0.0 ? static_cast<float>(fluctuation_energy(sums, l) / (3.0 * rho)) : 0.0f;
+                    rho > 0.0 ? static_cast<float>(fluctuation_energy(sums, l) / (3.0 * rho))
+                              : 0.0f;
                 break;
             case Field::kinetic_pressure:
                 out.values[voxel] = static_cast<float>(fluctuation_energy(sums, l) / 3.0);

@@ -14,14 +14,14 @@ namespace granary::continuum::detail {
 struct ChannelLayout {
     static constexpr int kNone = -1;
     static constexpr int kMaxChannels = 64;
-    int count = 0;       ///< channels per voxel
-    int number = kNone;  ///< Σ φ
-    int mass = kNone;    ///< Σ m φ
-    int volume = kNone;  ///< Σ V φ
-    int momentum = kNone;        ///< 3 channels: Σ m v φ
-    int energy = kNone;          ///< Σ m |v|² φ (twice the kinetic energy density)
-    int second_moment = kNone;   ///< 6 channels: Σ m v_a v_b φ (xx yy zz xy xz yz)
-    int spin = kNone;            ///< 3 channels: Σ m ω φ
+    int count = 0;              ///< channels per voxel
+    int number = kNone;         ///< Σ φ
+    int mass = kNone;           ///< Σ m φ
+    int volume = kNone;         ///< Σ V φ
+    int momentum = kNone;       ///< 3 channels: Σ m v φ
+    int energy = kNone;         ///< Σ m |v|² φ (twice the kinetic energy density)
+    int second_moment = kNone;  ///< 6 channels: Σ m v_a v_b φ (xx yy zz xy xz yz)
+    int spin = kNone;           ///< 3 channels: Σ m ω φ
     struct Mean {
         int first = kNone;
         int components = 1;

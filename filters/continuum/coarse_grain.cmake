@@ -17,7 +17,7 @@ granary_target_warnings(granary_cg_store)
 # Store steps → .vdb files (granary grid).
 add_library(granary_grid_files ${CMAKE_CURRENT_LIST_DIR}/grid_files.cpp)
 target_include_directories(granary_grid_files PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(granary_grid_files PUBLIC granary_cg_store PRIVATE granary_vdb fmt::fmt
-    granary_core)
+target_link_libraries(granary_grid_files PUBLIC granary_cg_store PRIVATE granary_vdb
+    granary_fluid_resample fmt::fmt granary_core)
 target_compile_definitions(granary_grid_files PRIVATE GRANARY_VERSION="${PROJECT_VERSION}")
 granary_target_warnings(granary_grid_files)

@@ -61,8 +61,8 @@ FieldRequest parse_field(const std::string& entry) {
         valid.emplace_back(f.name);
     }
     valid.emplace_back("mean:ATTRIBUTE");
-    throw ValueError(fmt::format("unknown field '{}'; the fields are: {}", entry,
-                                 fmt::join(valid, ", ")));
+    throw ValueError(
+        fmt::format("unknown field '{}'; the fields are: {}", entry, fmt::join(valid, ", ")));
 }
 
 }  // namespace
@@ -138,8 +138,8 @@ struct Gather {
     const CgParticles* particles = nullptr;  // as given
     const detail::ChannelLayout* layout = nullptr;
     std::vector<std::vector<float>> columns;  // the given arrays the layout reads, permuted
-    CgParticles sorted;                        // views of `columns`
-    std::vector<double> scale;  // per particle: 1/Z, or its discrete renormalisation
+    CgParticles sorted;                       // views of `columns`
+    std::vector<double> scale;                // per particle: 1/Z, or its discrete renormalisation
     double h = 0.0;
     double reach = 0.0;
     double inv_two_w2 = 0.0;
@@ -223,14 +223,16 @@ void deposit(const Gather& g, std::size_t i, const Coord& o, double* sums, grid:
             // The z values inside the ball are one run: d² is convex along z.
             int z0 = 0;
             int z1 = nz;
-            while (z0 <= z1 && rxy + w[2].d2[z0] >= r2) ++z0;
-            while (z1 >= z0 && rxy + w[2].d2[z1] >= r2) --z1;
+            while (z0 <= z1 && rxy + w[2].d2[z0] >= r2)
+                ++z0;
+            while (z1 >= z0 && rxy + w[2].d2[z1] >= r2)
+                --z1;
             if (z0 > z1) {
                 continue;
             }
             const double wxy = g.scale[i] * w[0].e[ix] * w[1].e[iy];
-            const int row = grid::leaf_offset(w[0].range[0] + ix, w[1].range[0] + iy,
-                                              w[2].range[0]);
+            const int row =
+                grid::leaf_offset(w[0].range[0] + ix, w[1].range[0] + iy, w[2].range[0]);
             for (int iz = z0; iz <= z1; ++iz) {
                 const double weight = wxy * w[2].e[iz];
                 mask.set(row + iz);
@@ -293,9 +295,10 @@ Coord leaf_of_particle(const Gather& g, std::size_t i) {
     for (int a = 0; a < 3; ++a) {
         const double u = g.particles->position[3 * i + a] / g.h;
         if (!(std::abs(u) < kMaxIndex)) {
-            throw ValueError(fmt::format("particle {} at {} is outside the voxel index range "
-                                         "(±{} voxels of {} m): raise the voxel size", i,
-                                         g.particles->position[3 * i + a], kMaxIndex, g.h));
+            throw ValueError(
+                fmt::format("particle {} at {} is outside the voxel index range "
+                            "(±{} voxels of {} m): raise the voxel size",
+                            i, g.particles->position[3 * i + a], kMaxIndex, g.h));
         }
         v[a] = static_cast<std::int32_t>(std::lround(u));
     }
@@ -407,9 +410,10 @@ void set_box(Gather& g, const CoarseGrainSettings& s) {
         const double lo = (*s.box)[a] / s.voxel_size;
         const double hi = (*s.box)[3 + a] / s.voxel_size;
         if (!(lo <= hi) || !(std::abs(lo) < kMaxIndex) || !(std::abs(hi) < kMaxIndex)) {
-            throw ValueError(fmt::format("box axis {}: [{}, {}] is empty or too far for voxels "
-                                         "of {} m", "xyz"[a], (*s.box)[a], (*s.box)[3 + a],
-                                         s.voxel_size));
+            throw ValueError(
+                fmt::format("box axis {}: [{}, {}] is empty or too far for voxels "
+                            "of {} m",
+                            "xyz"[a], (*s.box)[a], (*s.box)[3 + a], s.voxel_size));
         }
         g.box_lo[a] = static_cast<std::int32_t>(std::ceil(lo));
         g.box_hi[a] = static_cast<std::int32_t>(std::floor(hi));
@@ -420,17 +424,22 @@ void check_settings(const CgParticles& p, const CoarseGrainSettings& s) {
     const auto& k = s.kernel;
     if (!(s.voxel_size > 0.0) || !(k.width > 0.0) || !(k.cutoff > 0.0) ||
         !std::isfinite(s.voxel_size) || !std::isfinite(k.width) || !std::isfinite(k.cutoff)) {
-        throw ValueError(fmt::format("voxel size {}, width {} and cut-off {} must be positive "
-                                     "and finite", s.voxel_size, k.width, k.cutoff));
+        throw ValueError(
+            fmt::format("voxel size {}, width {} and cut-off {} must be positive "
+                        "and finite",
+                        s.voxel_size, k.width, k.cutoff));
     }
     if (k.cutoff > 10.0) {
-        throw ValueError(fmt::format("cut-off {} widths: at most 10 (the Gaussian is below 1e-21 "
-                                     "of its peak there)", k.cutoff));
+        throw ValueError(
+            fmt::format("cut-off {} widths: at most 10 (the Gaussian is below 1e-21 "
+                        "of its peak there)",
+                        k.cutoff));
     }
     if (k.reach() / s.voxel_size > 30.0) {
-        throw ValueError(fmt::format("the cut-off C·W = {} m spans more than 30 voxels of {} m: "
-                                     "raise the voxel size or lower the width", k.reach(),
-                                     s.voxel_size));
+        throw ValueError(
+            fmt::format("the cut-off C·W = {} m spans more than 30 voxels of {} m: "
+                        "raise the voxel size or lower the width",
+                        k.reach(), s.voxel_size));
     }
     const std::size_t n = p.count();
     if (p.position.size() != 3 * n || p.mass.size() != n) {
@@ -463,14 +472,17 @@ void sort_particles(Gather& g) {
     g.sorted.position = permute(g, p.position, 3);
     g.sorted.radius = permute(g, p.radius, 1);
     g.sorted.mass = permute(g, p.mass, 1);
-    if (l.momentum >= 0) g.sorted.velocity = permute(g, p.velocity, 3);
-    if (l.spin >= 0) g.sorted.angular_velocity = permute(g, p.angular_velocity, 3);
+    if (l.momentum >= 0)
+        g.sorted.velocity = permute(g, p.velocity, 3);
+    if (l.spin >= 0)
+        g.sorted.angular_velocity = permute(g, p.angular_velocity, 3);
     for (const auto& a : p.attributes) {
         const bool used = std::any_of(l.means.begin(), l.means.end(), [&](const auto& m) {
             return &p.attributes[m.attribute] == &a;
         });
         g.sorted.attributes.push_back(
-            {a.name, a.components, used ? permute(g, a.values, a.components) : std::span<const float>{}});
+            {a.name, a.components,
+             used ? permute(g, a.values, a.components) : std::span<const float>{}});
     }
 }
 
@@ -546,7 +558,8 @@ std::vector<grid::VoxelGrid> coarse_grain(const CgParticles& particles,
             gather_leaf(g, leaves[n], sums, masks[n]);
             for (int o = 0; o < kLeafVoxels; ++o) {
                 if (masks[n].test(o)) {
-                    detail::finish_voxel(fields, layout, &sums[static_cast<std::size_t>(o) * layout.count],
+                    detail::finish_voxel(fields, layout,
+                                         &sums[static_cast<std::size_t>(o) * layout.count],
                                          n * kLeafVoxels + static_cast<std::size_t>(o), grids);
                 }
             }

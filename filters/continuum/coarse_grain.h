@@ -33,7 +33,7 @@ enum class Field {
     momentum,
     velocity,
     granular_temperature,
-    kinetic_stress,    ///< six grids kinetic_stress_xx … _yz
+    kinetic_stress,  ///< six grids kinetic_stress_xx … _yz
     kinetic_pressure,
     angular_velocity,  ///< mass-weighted mean angular velocity
     mean_attribute,    ///< mass-weighted mean of an attribute ("mean:ATTR")

@@ -3,9 +3,11 @@
 #include <fmt/format.h>
 
 #include <filesystem>
+#include <iterator>
 
 #include "core/error.h"
 #include "core/log.h"
+#include "filters/continuum/fluid_resample.h"
 #include "filters/continuum/store_particles.h"
 #include "filters/continuum/time_average.h"
 #include "formats/vdb/vdb_file.h"
@@ -59,6 +61,64 @@ double default_width(const store::Store& store, std::size_t step) {
     return 0.5 * median_diameter(store, step);
 }
 
+namespace {
+
+std::vector<std::string> names_of(const std::vector<grid::VoxelGrid>& grids) {
+    std::vector<std::string> out;
+    for (const auto& g : grids)
+        out.push_back(g.name);
+    return out;
+}
+
+// The fluid parts' grids at step s, the parts' grids one after the other.
+std::vector<grid::VoxelGrid> fluid_grids(const store::Store& store, std::size_t s,
+                                         const GridRunRequest& r) {
+    std::vector<grid::VoxelGrid> out;
+    for (const auto& part : r.fluid_parts) {
+        auto grids = resample_store_fluid(store, s, part, r.settings.voxel_size, r.settings.box);
+        std::move(grids.begin(), grids.end(), std::back_inserter(out));
+    }
+    return out;
+}
+
+// Running averages over a window; a window of one step passes its grids through.
+class WindowGrids {
+  public:
+    WindowGrids(const GridRunRequest& r, bool averaging)
+        : averaging_(averaging), particles_(r.fields, r.settings.voxel_size) {}
+    void add(std::vector<grid::VoxelGrid> particles, std::vector<grid::VoxelGrid> fluid) {
+        if (!averaging_) {
+            last_ = std::move(particles);
+            std::move(fluid.begin(), fluid.end(), std::back_inserter(last_));
+            return;
+        }
+        particles_.add(particles);
+        if (!fluid.empty()) {
+            if (!fluid_)
+                fluid_.emplace(names_of(fluid), true, fluid.front().voxel_size());
+            fluid_->add(fluid);
+        }
+    }
+    std::vector<grid::VoxelGrid> result() {
+        if (!averaging_)
+            return std::move(last_);
+        auto out = particles_.result();
+        if (fluid_) {
+            auto f = fluid_->result();
+            std::move(f.begin(), f.end(), std::back_inserter(out));
+        }
+        return out;
+    }
+
+  private:
+    bool averaging_;
+    TimeAverage particles_;
+    std::optional<TimeAverage> fluid_;
+    std::vector<grid::VoxelGrid> last_;
+};
+
+}  // namespace
+
 std::vector<GridFileSummary> write_grid_files(const store::Store& store,
                                               const GridRunRequest& request,
                                               const std::function<void()>& on_step) {
@@ -73,25 +133,19 @@ std::vector<GridFileSummary> write_grid_files(const store::Store& store,
         f.file = file;
         std::tie(f.first_step, f.last_step) =
             window_around(step, request.time_window, store.step_count());
-        std::vector<grid::VoxelGrid> grids;
-        TimeAverage average(request.fields, request.settings.voxel_size);
+        WindowGrids window(request, f.first_step != f.last_step);
         for (std::size_t s = f.first_step; s <= f.last_step; ++s) {
-            with_context(fmt::format("coarse-graining step {} of '{}'", s, store.path().string()),
-                         [&] {
-                             load_cg_step(store, s, request.fields, read, loaded);
-                             grids = coarse_grain(loaded.particles, request.fields,
-                                                  request.settings);
-                         });
+            with_context(
+                fmt::format("coarse-graining step {} of '{}'", s, store.path().string()), [&] {
+                    load_cg_step(store, s, request.fields, read, loaded);
+                    window.add(coarse_grain(loaded.particles, request.fields, request.settings),
+                               fluid_grids(store, s, request));
+                });
             f.particles += loaded.particles.count();
-            if (f.first_step != f.last_step) {
-                average.add(grids);
-            }
             on_step();
         }
-        if (f.first_step != f.last_step) {
-            grids = average.result();
-        }
-        for (const auto& g : grids) f.grids.push_back(g.name);
+        const auto grids = window.result();
+        f.grids = names_of(grids);
         f.active_voxels = grids.empty() ? 0 : grids.front().topology->active_voxel_count();
         f.leaves = grids.empty() ? 0 : grids.front().topology->leaf_count();
         grid::write_vdb(file, grids, file_metadata(store, request, f, loaded.mass_from_density));

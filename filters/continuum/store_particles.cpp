@@ -71,8 +71,10 @@ Reads plan_reads(const store::Store& store, const std::vector<FieldRequest>& fie
         r.radius_is_diameter = true;
     }
     if (!r.radius) {
-        throw ValueError(fmt::format("'{}' has no radius or diameter attribute; the coarse-"
-                                     "graining needs particle sizes", store.path().string()));
+        throw ValueError(
+            fmt::format("'{}' has no radius or diameter attribute; the coarse-"
+                        "graining needs particle sizes",
+                        store.path().string()));
     }
     r.names.push_back(*r.radius);
     if ((r.mass = mass_attribute(store))) {
@@ -114,7 +116,9 @@ std::span<const float> column(const store::Store& store, const CgStep& s,
 
 }  // namespace
 
-bool has_mass_attribute(const store::Store& store) { return mass_attribute(store).has_value(); }
+bool has_mass_attribute(const store::Store& store) {
+    return mass_attribute(store).has_value();
+}
 
 void load_cg_step(const store::Store& store, std::size_t step,
                   const std::vector<FieldRequest>& fields, const CgReadOptions& options,
@@ -125,7 +129,8 @@ void load_cg_step(const store::Store& store, std::size_t step,
     const auto radius = column(store, out, r.names, *r.radius, 1);
     out.radius.assign(radius.begin(), radius.end());
     if (r.radius_is_diameter) {
-        for (auto& v : out.radius) v *= 0.5f;
+        for (auto& v : out.radius)
+            v *= 0.5f;
     }
     out.mass_from_density = !r.mass;
     if (r.mass) {
@@ -143,7 +148,8 @@ void load_cg_step(const store::Store& store, std::size_t step,
     p.position = out.step.position;
     p.radius = out.radius;
     p.mass = out.mass;
-    if (r.velocity) p.velocity = column(store, out, r.names, *r.velocity, 3);
+    if (r.velocity)
+        p.velocity = column(store, out, r.names, *r.velocity, 3);
     if (r.angular_velocity) {
         p.angular_velocity = column(store, out, r.names, *r.angular_velocity, 3);
     }
@@ -159,8 +165,8 @@ double median_diameter(const store::Store& store, std::size_t step) {
     CgStep s;
     load_cg_step(store, step, {{.field = Field::solid_fraction, .attribute = {}}}, {}, s);
     if (s.radius.empty()) {
-        throw ValueError(fmt::format("step {} of '{}' has no particles", step,
-                                     store.path().string()));
+        throw ValueError(
+            fmt::format("step {} of '{}' has no particles", step, store.path().string()));
     }
     auto mid = s.radius.begin() + static_cast<std::ptrdiff_t>(s.radius.size() / 2);
     std::nth_element(s.radius.begin(), mid, s.radius.end());

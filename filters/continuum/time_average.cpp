@@ -30,6 +30,12 @@ TimeAverage::TimeAverage(const std::vector<FieldRequest>& fields, double voxel_s
     }
 }
 
+TimeAverage::TimeAverage(std::vector<std::string> names, bool intensive, double voxel_size)
+    : names_(std::move(names)),
+      components_(names_.size(), 1),
+      intensive_(names_.size(), intensive),
+      voxel_size_(voxel_size) {}
+
 TimeAverage::Leaf& TimeAverage::leaf_at(const grid::Coord& origin) {
     auto [it, inserted] = leaves_.try_emplace(origin);
     if (inserted) {
@@ -43,14 +49,15 @@ TimeAverage::Leaf& TimeAverage::leaf_at(const grid::Coord& origin) {
 
 void TimeAverage::add(const std::vector<grid::VoxelGrid>& step) {
     if (step.size() != names_.size()) {
-        throw ValueError(fmt::format("time average of {} grids given {}", names_.size(),
-                                     step.size()));
+        throw ValueError(
+            fmt::format("time average of {} grids given {}", names_.size(), step.size()));
     }
     if (steps_ == std::numeric_limits<std::uint16_t>::max()) {
         throw ValueError("a time window holds at most 65535 steps");
     }
     if (steps_ == 0) {
-        for (std::size_t g = 0; g < step.size(); ++g) components_[g] = step[g].components;
+        for (std::size_t g = 0; g < step.size(); ++g)
+            components_[g] = step[g].components;
         leaves_.clear();
     }
     const auto& topology = *step.front().topology;
@@ -58,13 +65,15 @@ void TimeAverage::add(const std::vector<grid::VoxelGrid>& step) {
         Leaf& leaf = leaf_at(topology.origins()[n]);
         const auto& mask = topology.masks()[n];
         for (int o = 0; o < grid::kLeafVoxels; ++o) {
-            if (!mask.test(o)) continue;
+            if (!mask.test(o))
+                continue;
             leaf.mask.set(o);
             ++leaf.active_steps[o];
             for (std::size_t g = 0; g < step.size(); ++g) {
                 const auto c = static_cast<std::size_t>(components_[g]);
                 const float* v = &step[g].values[(n * grid::kLeafVoxels + o) * c];
-                for (std::size_t k = 0; k < c; ++k) leaf.sums[g][o * c + k] += v[k];
+                for (std::size_t k = 0; k < c; ++k)
+                    leaf.sums[g][o * c + k] += v[k];
             }
         }
     }
@@ -79,8 +88,8 @@ std::vector<grid::VoxelGrid> TimeAverage::result() const {
     std::vector<grid::ActiveMask> masks;
     std::vector<grid::VoxelGrid> out;
     for (std::size_t g = 0; g < names_.size(); ++g) {
-        out.push_back({.name = names_[g], .components = components_[g], .topology = nullptr,
-                       .values = {}});
+        out.push_back(
+            {.name = names_[g], .components = components_[g], .topology = nullptr, .values = {}});
         out.back().values.resize(leaves_.size() * grid::kLeafVoxels * components_[g]);
     }
     std::size_t n = 0;
@@ -102,7 +111,8 @@ std::vector<grid::VoxelGrid> TimeAverage::result() const {
     }
     const auto topology =
         std::make_shared<grid::LeafTopology>(voxel_size_, std::move(origins), std::move(masks));
-    for (auto& g : out) g.topology = topology;
+    for (auto& g : out)
+        g.topology = topology;
     return out;
 }
 

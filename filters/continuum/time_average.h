@@ -20,6 +20,9 @@ class TimeAverage {
   public:
     /// For grids named as coarse_grain names those of `fields`, of voxel size `voxel_size`.
     TimeAverage(const std::vector<FieldRequest>& fields, double voxel_size);
+    /// For any grids, named `names` (all intensive or not); components come from the first add.
+    /// Fluid grids are intensive: a gas velocity is undefined outside the mesh.
+    TimeAverage(std::vector<std::string> names, bool intensive, double voxel_size);
 
     /// Adds one step's grids (as coarse_grain returns them for the same fields).
     void add(const std::vector<grid::VoxelGrid>& step);
@@ -30,8 +33,8 @@ class TimeAverage {
   private:
     struct Leaf {
         grid::ActiveMask mask;
-        std::vector<std::uint16_t> active_steps;   // per voxel
-        std::vector<std::vector<double>> sums;     // per grid: 512 × components
+        std::vector<std::uint16_t> active_steps;  // per voxel
+        std::vector<std::vector<double>> sums;    // per grid: 512 × components
     };
     Leaf& leaf_at(const grid::Coord& origin);
 

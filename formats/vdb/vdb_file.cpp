@@ -23,7 +23,9 @@ void initialise_openvdb() {
     std::call_once(once, [] { openvdb::initialize(); });
 }
 
-openvdb::Coord to_vdb(const Coord& c) { return {c[0], c[1], c[2]}; }
+openvdb::Coord to_vdb(const Coord& c) {
+    return {c[0], c[1], c[2]};
+}
 
 template <typename GridT, typename Value>
 typename GridT::Ptr make_vdb_grid(const VoxelGrid& grid, Value (*value_at)(const float*)) {
@@ -50,8 +52,12 @@ typename GridT::Ptr make_vdb_grid(const VoxelGrid& grid, Value (*value_at)(const
     return out;
 }
 
-float scalar_at(const float* v) { return v[0]; }
-openvdb::Vec3s vector_at(const float* v) { return {v[0], v[1], v[2]}; }
+float scalar_at(const float* v) {
+    return v[0];
+}
+openvdb::Vec3s vector_at(const float* v) {
+    return {v[0], v[1], v[2]};
+}
 
 openvdb::GridBase::Ptr to_vdb_grid(const VoxelGrid& grid) {
     grid.validate();
@@ -100,7 +106,9 @@ openvdb::io::File open_file(const std::filesystem::path& path) {
     return file;
 }
 
-std::string value_type_name(const openvdb::GridBase& grid) { return grid.valueType(); }
+std::string value_type_name(const openvdb::GridBase& grid) {
+    return grid.valueType();
+}
 
 std::string describe_grids(openvdb::io::File& file) {
     std::vector<std::string> names;
@@ -122,10 +130,11 @@ double uniform_voxel_size(const openvdb::GridBase& grid, const std::filesystem::
                          std::abs(step[1] - size[0]) <= 1e-9 * size[0] &&
                          std::abs(step[2] - size[0]) <= 1e-9 * size[0];
     if (!uniform || !aligned || origin.length() > 1e-12 * size[0]) {
-        throw ValueError(fmt::format("grid '{}' of '{}' has a transform other than a uniform "
-                                     "scale without offset (voxel size {} {} {}, origin {} {} {})",
-                                     grid.getName(), path.string(), size[0], size[1], size[2],
-                                     origin[0], origin[1], origin[2]));
+        throw ValueError(
+            fmt::format("grid '{}' of '{}' has a transform other than a uniform "
+                        "scale without offset (voxel size {} {} {}, origin {} {} {})",
+                        grid.getName(), path.string(), size[0], size[1], size[2], origin[0],
+                        origin[1], origin[2]));
     }
     return size[0];
 }
@@ -146,7 +155,9 @@ VoxelGrid from_vdb_grid(GridT& grid, double voxel_size, int components, Store st
               [](const Leaf& a, const Leaf& b) { return a.origin < b.origin; });
     std::vector<Coord> origins(leaves.size());
     std::vector<ActiveMask> masks(leaves.size());
-    VoxelGrid out{.name = grid.getName(), .components = components, .topology = nullptr,
+    VoxelGrid out{.name = grid.getName(),
+                  .components = components,
+                  .topology = nullptr,
                   .values = std::vector<float>(leaves.size() * kLeafVoxels * components, 0.0f)};
     for (std::size_t n = 0; n < leaves.size(); ++n) {
         origins[n] = leaves[n].origin;
@@ -192,8 +203,10 @@ std::vector<GridInfo> list_vdb(const std::filesystem::path& path) {
         vdb_call(path, "cannot read the grids of", [&] { return file.readAllGridMetadata(); });
     std::vector<GridInfo> out;
     for (const auto& g : *grids) {
-        GridInfo info{.name = g->getName(), .value_type = value_type_name(*g),
-                      .voxel_size = g->transform().voxelSize()[0], .active_voxels = 0};
+        GridInfo info{.name = g->getName(),
+                      .value_type = value_type_name(*g),
+                      .voxel_size = g->transform().voxelSize()[0],
+                      .active_voxels = 0};
         if (const auto count = g->getMetadata<openvdb::Int64Metadata>("file_voxel_count")) {
             info.active_voxels = static_cast<std::uint64_t>(count->value());
         }
@@ -208,8 +221,8 @@ VoxelGrid read_vdb_grid(const std::filesystem::path& path, const std::string& na
         throw ValueError(fmt::format("'{}' has no grid '{}'; its grids: {}", path.string(), name,
                                      describe_grids(file)));
     }
-    const auto base = vdb_call(path, "cannot read grid '" + name + "' of",
-                               [&] { return file.readGrid(name); });
+    const auto base =
+        vdb_call(path, "cannot read grid '" + name + "' of", [&] { return file.readGrid(name); });
     const double h = uniform_voxel_size(*base, path);
     if (auto g = openvdb::GridBase::grid<openvdb::FloatGrid>(base)) {
         return from_vdb_grid(*g, h, 1, [](float v, float* out) { out[0] = v; });
@@ -221,13 +234,16 @@ VoxelGrid read_vdb_grid(const std::filesystem::path& path, const std::string& na
             out[2] = v[2];
         });
     }
-    throw ValueError(fmt::format("grid '{}' of '{}' holds {} values; Granary reads float and "
-                                 "vec3s grids", name, path.string(), base->valueType()));
+    throw ValueError(
+        fmt::format("grid '{}' of '{}' holds {} values; Granary reads float and "
+                    "vec3s grids",
+                    name, path.string(), base->valueType()));
 }
 
 GridFileMetadata read_vdb_metadata(const std::filesystem::path& path) {
     auto file = open_file(path);
-    const auto meta = vdb_call(path, "cannot read the metadata of", [&] { return file.getMetadata(); });
+    const auto meta =
+        vdb_call(path, "cannot read the metadata of", [&] { return file.getMetadata(); });
     GridFileMetadata out;
     for (auto it = meta->beginMeta(); it != meta->endMeta(); ++it) {
         const auto& value = *it->second;

@@ -41,15 +41,17 @@ LeafTopology::LeafTopology(double voxel_size, std::vector<Coord> origins,
         throw ValueError(fmt::format("voxel size {} must be positive and finite", voxel_size_));
     }
     if (origins_.size() != masks_.size()) {
-        throw ValueError(fmt::format("{} leaf origins but {} masks", origins_.size(),
-                                     masks_.size()));
+        throw ValueError(
+            fmt::format("{} leaf origins but {} masks", origins_.size(), masks_.size()));
     }
     index_.reserve(origins_.size());
     for (std::size_t n = 0; n < origins_.size(); ++n) {
         const auto& o = origins_[n];
         if (o != leaf_origin(o[0], o[1], o[2]) || (n > 0 && !(origins_[n - 1] < o))) {
-            throw ValueError(fmt::format("leaf {} at ({}, {}, {}) is not a sorted, unique leaf "
-                                         "origin", n, o[0], o[1], o[2]));
+            throw ValueError(
+                fmt::format("leaf {} at ({}, {}, {}) is not a sorted, unique leaf "
+                            "origin",
+                            n, o[0], o[1], o[2]));
         }
         index_.emplace(pack(o), static_cast<std::uint32_t>(n));
     }
@@ -115,17 +117,19 @@ bool VoxelGrid::active(std::int32_t i, std::int32_t j, std::int32_t k) const {
 
 void VoxelGrid::validate() const {
     if (components != 1 && components != 3) {
-        throw ValueError(fmt::format("grid '{}': {} components (must be 1 or 3)", name,
-                                     components));
+        throw ValueError(
+            fmt::format("grid '{}': {} components (must be 1 or 3)", name, components));
     }
     if (!topology) {
         throw ValueError(fmt::format("grid '{}' has no topology", name));
     }
-    const auto expected = topology->leaf_count() * kLeafVoxels * static_cast<std::size_t>(components);
+    const auto expected =
+        topology->leaf_count() * kLeafVoxels * static_cast<std::size_t>(components);
     if (values.size() != expected) {
-        throw ValueError(fmt::format("grid '{}': {} values for {} leaves of {} components "
-                                     "(expected {})", name, values.size(),
-                                     topology->leaf_count(), components, expected));
+        throw ValueError(
+            fmt::format("grid '{}': {} values for {} leaves of {} components "
+                        "(expected {})",
+                        name, values.size(), topology->leaf_count(), components, expected));
     }
 }
 

@@ -18,7 +18,7 @@
 namespace granary::grid {
 
 inline constexpr int kLeafLog2 = 3;
-inline constexpr int kLeafDim = 1 << kLeafLog2;             // voxels per leaf edge
+inline constexpr int kLeafDim = 1 << kLeafLog2;                     // voxels per leaf edge
 inline constexpr int kLeafVoxels = kLeafDim * kLeafDim * kLeafDim;  // 512
 
 using Coord = std::array<std::int32_t, 3>;

@@ -6,8 +6,8 @@ granary_add_test(coarse_grain_test LABELS unit
 # `granary grid` as a user runs it; its .vdb read by pyopenvdb and checked with numpy.
 granary_add_test(grid_cli_test LABELS "unit;cli"
     SOURCES continuum/grid_cli_test.cpp
-    LIBS granary_vdb granary_voxel_grid granary_test_support nlohmann_json::nlohmann_json
-         fmt::fmt)
+    LIBS granary_vdb granary_voxel_grid granary_generate granary_test_support
+         nlohmann_json::nlohmann_json fmt::fmt)
 target_compile_definitions(grid_cli_test PRIVATE GRANARY_CLI="$<TARGET_FILE:granary>"
     GRANARY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(grid_cli_test granary)

@@ -10,6 +10,7 @@
 #include "tests/support/child_process.h"
 #include "tests/support/scratch.h"
 #include "tests/support/skip_policy.h"
+#include "tools/generate/spouted_bed.h"
 
 namespace granary::continuum {
 namespace {
@@ -23,8 +24,8 @@ const std::filesystem::path& rotating_store() {
     static const auto store = [] {
         const auto run = testing::scratch_path("run");
         const auto store_path = testing::scratch_path("bed.store");
-        const auto g = granary(fmt::format("generate rigid-rotation {} --particles 3000 --steps 6",
-                                           run.string()));
+        const auto g = granary(
+            fmt::format("generate rigid-rotation {} --particles 3000 --steps 6", run.string()));
         EXPECT_EQ(g.rc, 0) << g.output;
         const auto c = granary(fmt::format("convert {}/rigid-rotation.case {} --quiet",
                                            run.string(), store_path.string()));
@@ -41,15 +42,16 @@ TEST(GridCli, FilesThatOpenVdbsPythonReadsAndNumpyAgreesWith) {
     }
     const auto grid = testing::scratch_path("g.vdb");
     const auto particles = testing::scratch_path("p.vtp");
-    const auto run = granary(fmt::format("grid {} --step 3 --voxel 0.004 --width 0.005 -o {} --quiet",
-                                         rotating_store().string(), grid.string()));
+    const auto run =
+        granary(fmt::format("grid {} --step 3 --voxel 0.004 --width 0.005 -o {} --quiet",
+                            rotating_store().string(), grid.string()));
     ASSERT_EQ(run.rc, 0) << run.output;
     const auto e = granary(fmt::format("export {} --step 3 --surfaces off -o {} --quiet",
                                        rotating_store().string(), particles.string()));
     ASSERT_EQ(e.rc, 0) << e.output;
-    const auto check = testing::run_command(fmt::format(
-        "/usr/bin/python3 {}/tests/continuum/grid_vdb_check.py {} {} 2500 2>&1", GRANARY_SOURCE_DIR,
-        grid.string(), particles.string()));
+    const auto check = testing::run_command(
+        fmt::format("/usr/bin/python3 {}/tests/continuum/grid_vdb_check.py {} {} 2500 2>&1",
+                    GRANARY_SOURCE_DIR, grid.string(), particles.string()));
     ASSERT_EQ(check.rc, 0) << check.output;
     EXPECT_LT(nlohmann::json::parse(check.output)["worst_relative"].get<double>(), 2e-5);
     // Our own reader sees the same grids and the metadata the issue asks for.
@@ -69,7 +71,8 @@ TEST(GridCli, SequencesNameAFilePerStepAndWindowsAverageAroundIt) {
     std::filesystem::create_directories(out.parent_path());
     const auto run = granary(fmt::format(
         "grid {} --steps 1:5 --every 2 --time-window 3 --fields solid_fraction,kinetic_stress "
-        "--voxel 0.005 -o {} --json", rotating_store().string(), out.string()));
+        "--voxel 0.005 -o {} --json",
+        rotating_store().string(), out.string()));
     ASSERT_EQ(run.rc, 0) << run.output;
     const auto summary = nlohmann::json::parse(run.output);
     ASSERT_EQ(summary["files"].size(), 3U);
@@ -91,6 +94,56 @@ TEST(GridCli, SequencesNameAFilePerStepAndWindowsAverageAroundIt) {
               (std::vector<std::string>{"g_0001.vdb", "g_0003.vdb", "g_0005.vdb"}));
 }
 
+// The spouted bed's gas field beside its particles, averaged over a window of three steps: the
+// file's fluid_gas_velocity against the mean of the analytic field at those steps' times.
+TEST(GridCli, FluidPartsAreResampledAndAveragedBesideTheParticles) {
+    const auto run = testing::scratch_path("bed");
+    const auto store = testing::scratch_path("bed.store");
+    ASSERT_EQ(
+        granary(fmt::format("generate spouted-bed {} --particles 3000 --steps 4", run.string())).rc,
+        0);
+    ASSERT_EQ(
+        granary(fmt::format("convert {}/spouted-bed.case {} --quiet", run.string(), store.string()))
+            .rc,
+        0);
+    const auto out = testing::scratch_path("bed.vdb");
+    const auto r =
+        granary(fmt::format("grid {} --step 2 --time-window 3 --voxel 0.002 --fluid "
+                            "fluid -o {} --json",
+                            store.string(), out.string()));
+    ASSERT_EQ(r.rc, 0) << r.output;
+    const auto summary = nlohmann::json::parse(r.output);
+    const auto& file = summary["files"][0];
+    EXPECT_EQ(file["grids"].back(), "fluid_gas_velocity");
+    const auto gas = grid::read_vdb_grid(out, "fluid_gas_velocity");
+    ASSERT_EQ(gas.components, 3);
+    const generate::SpoutedBed bed({.particles = 3000, .seed = 1});
+    const double dt = bed.default_dt();
+    double sum2 = 0.0, peak = 0.0;
+    std::size_t n = 0;
+    const auto& t = *gas.topology;
+    for (std::size_t leaf = 0; leaf < t.leaf_count(); ++leaf) {
+        for (int o = 0; o < grid::kLeafVoxels; ++o) {
+            if (!t.masks()[leaf].test(o))
+                continue;
+            const glm::dvec3 x{(t.origins()[leaf][0] + (o >> 6)) * 0.002,
+                               (t.origins()[leaf][1] + ((o >> 3) & 7)) * 0.002,
+                               (t.origins()[leaf][2] + (o & 7)) * 0.002};
+            glm::dvec3 want{0.0};
+            for (int s = 1; s <= 3; ++s)
+                want += bed.gas_velocity(x, s * dt) / 3.0;
+            const float* got = &gas.values[(leaf * grid::kLeafVoxels + o) * 3];
+            const glm::dvec3 d = glm::dvec3(got[0], got[1], got[2]) - want;
+            sum2 += d.x * d.x + d.y * d.y + d.z * d.z;
+            peak = std::max(peak, std::hypot(want.x, want.y, want.z));
+            ++n;
+        }
+    }
+    ASSERT_GT(n, 10000U);
+    EXPECT_LT(std::sqrt(sum2 / static_cast<double>(n)), 0.02 * peak)
+        << "RMS resampling error of the averaged gas";
+}
+
 TEST(GridCli, BadRequestsFailWithAMessageAndWriteNothing) {
     const auto out = testing::scratch_path("bad/g.vdb");
     std::filesystem::create_directories(out.parent_path());
@@ -105,6 +158,7 @@ TEST(GridCli, BadRequestsFailWithAMessageAndWriteNothing) {
         {fmt::format("grid {} --box 0,0,0,1,1 -o {}", store, out.string()), "six numbers"},
         {fmt::format("grid {} --voxel 0.00001 --width 0.01 -o {}", store, out.string()),
          "spans more than 30 voxels"},
+        {fmt::format("grid {} --fluid nope -o {}", store, out.string()), "no part 'nope'"},
     };
     for (const auto& [args, message] : cases) {
         const auto r = granary(args);

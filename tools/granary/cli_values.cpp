@@ -50,8 +50,8 @@ std::pair<float, float> parse_float_pair(std::string_view text, std::string_view
 std::array<double, 6> parse_box(std::string_view text, std::string_view what) {
     const auto numbers = split(text, ',');
     if (numbers.size() != 6) {
-        throw ValueError(fmt::format("{} '{}': a box is six numbers x0,y0,z0,x1,y1,z1", what,
-                                     text));
+        throw ValueError(
+            fmt::format("{} '{}': a box is six numbers x0,y0,z0,x1,y1,z1", what, text));
     }
     std::array<double, 6> box{};
     for (std::size_t i = 0; i < 6; ++i) {

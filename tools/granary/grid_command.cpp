@@ -80,21 +80,29 @@ nlohmann::json summary_json(const continuum::GridRunRequest& r,
                             const std::vector<continuum::GridFileSummary>& files, double seconds) {
     auto list = nlohmann::json::array();
     for (const auto& f : files) {
-        list.push_back({{"step", f.step}, {"time", f.time}, {"file", f.file},
-                        {"time_window", {f.first_step, f.last_step}}, {"particles", f.particles},
-                        {"active_voxels", f.active_voxels}, {"leaves", f.leaves},
+        list.push_back({{"step", f.step},
+                        {"time", f.time},
+                        {"file", f.file},
+                        {"time_window", {f.first_step, f.last_step}},
+                        {"particles", f.particles},
+                        {"active_voxels", f.active_voxels},
+                        {"leaves", f.leaves},
                         {"grids", f.grids}});
     }
-    return {{"voxel_size", r.settings.voxel_size}, {"width", r.settings.kernel.width},
-            {"cutoff", r.settings.kernel.cutoff}, {"conserve", r.settings.conserve},
-            {"time_window", r.time_window}, {"files", list}, {"seconds", seconds}};
+    return {{"voxel_size", r.settings.voxel_size},
+            {"width", r.settings.kernel.width},
+            {"cutoff", r.settings.kernel.cutoff},
+            {"conserve", r.settings.conserve},
+            {"time_window", r.time_window},
+            {"files", list},
+            {"seconds", seconds}};
 }
 
 void print_summary(const continuum::GridRunRequest& r,
                    const std::vector<continuum::GridFileSummary>& files, double seconds) {
     for (const auto& f : files) {
-        fmt::print("{}: step {} (t = {:g} s{}), {} particles, {} active voxels, grids {}\n",
-                   f.file, f.step, f.time,
+        fmt::print("{}: step {} (t = {:g} s{}), {} particles, {} active voxels, grids {}\n", f.file,
+                   f.step, f.time,
                    f.first_step == f.last_step
                        ? std::string{}
                        : fmt::format(", averaged over steps {}–{}", f.first_step, f.last_step),

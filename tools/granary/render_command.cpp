@@ -24,12 +24,6 @@
 namespace granary::cli {
 namespace {
 
-// frame.png → frame_0012.png for step 12 of a sequence.
-std::string frame_path(const std::filesystem::path& out, std::size_t step) {
-    auto name = out.stem().string() + fmt::format("_{:04d}", step) + out.extension().string();
-    return (out.parent_path() / name).string();
-}
-
 void write_image(const std::string& path, const render::Framebuffer& fb) {
     const auto ext = std::filesystem::path(path).extension();
     if (ext == ".exr") {
@@ -205,14 +199,14 @@ int run_render(const RenderRequest& r) {
             render::draw_colorbar(fb, render::ColorMap::named(q.colormap), q.color_range->first,
                                   q.color_range->second, q.color_by);
         }
-        const auto path = sequence ? frame_path(out, s) : r.output;
+        const auto path = sequence ? sequence_path(r.output, s) : r.output;
         write_image(path, fb);
         totals.particles = scene.particles.empty() ? 0 : scene.particles[0].size();
         totals.frames.push_back({{"step", s}, {"file", path}, {"particles", totals.particles}});
         bar.advance();
     }
     bar.finish();
-    totals.first_file = sequence ? frame_path(out, first) + " …" : r.output;
+    totals.first_file = sequence ? sequence_path(r.output, first) + " …" : r.output;
     print_summary(r, view, overlay ? &*overlay : nullptr, totals);
     return kOk;
 }

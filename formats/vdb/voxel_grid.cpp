@@ -133,6 +133,27 @@ void VoxelGrid::validate() const {
     }
 }
 
+namespace {
+
+// The leaf index of each of the eight corners around `base` (nullopt: no leaf there). One
+// lookup when the corners share a leaf, as they do unless `base` is on a leaf's last layer.
+std::array<std::optional<std::size_t>, 8> corner_leaves(const LeafTopology& t,
+                                                        const std::array<std::int32_t, 3>& base) {
+    std::array<std::optional<std::size_t>, 8> leaves;
+    constexpr std::int32_t kLast = kLeafDim - 1;
+    if ((base[0] & kLast) != kLast && (base[1] & kLast) != kLast && (base[2] & kLast) != kLast) {
+        leaves.fill(t.find_leaf(base[0], base[1], base[2]));
+        return leaves;
+    }
+    for (int corner = 0; corner < 8; ++corner) {
+        leaves[corner] = t.find_leaf(base[0] + ((corner >> 2) & 1), base[1] + ((corner >> 1) & 1),
+                                     base[2] + (corner & 1));
+    }
+    return leaves;
+}
+
+}  // namespace
+
 GridSample sample_trilinear(const VoxelGrid& grid, const std::array<double, 3>& p) {
     GridSample s;
     const double h = grid.voxel_size();
@@ -144,24 +165,22 @@ GridSample sample_trilinear(const VoxelGrid& grid, const std::array<double, 3>& 
         base[a] = static_cast<std::int32_t>(f);
         frac[a] = u - f;
     }
+    const auto leaves = corner_leaves(*grid.topology, base);
     std::array<double, 3> sum{};
     for (int corner = 0; corner < 8; ++corner) {
         const int di = (corner >> 2) & 1;
         const int dj = (corner >> 1) & 1;
         const int dk = corner & 1;
-        const double w = (di != 0 ? frac[0] : 1.0 - frac[0]) * (dj != 0 ? frac[1] : 1.0 - frac[1]) *
-                         (dk != 0 ? frac[2] : 1.0 - frac[2]);
-        const std::int32_t i = base[0] + di;
-        const std::int32_t j = base[1] + dj;
-        const std::int32_t k = base[2] + dk;
-        const auto leaf = grid.topology->find_leaf(i, j, k);
+        const auto& leaf = leaves[corner];
         if (!leaf) {
             continue;
         }
-        const int o = leaf_offset(i, j, k);
+        const int o = leaf_offset(base[0] + di, base[1] + dj, base[2] + dk);
         if (!grid.topology->masks()[*leaf].test(o)) {
             continue;
         }
+        const double w = (di != 0 ? frac[0] : 1.0 - frac[0]) * (dj != 0 ? frac[1] : 1.0 - frac[1]) *
+                         (dk != 0 ? frac[2] : 1.0 - frac[2]);
         ++s.active_corners;
         const float* v =
             &grid.values[(*leaf * kLeafVoxels + static_cast<std::size_t>(o)) * grid.components];

@@ -11,3 +11,8 @@ granary_add_test(grid_cli_test LABELS "unit;cli"
 target_compile_definitions(grid_cli_test PRIVATE GRANARY_CLI="$<TARGET_FILE:granary>"
     GRANARY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(grid_cli_test granary)
+
+# The voxel grid type every continuum piece shares.
+granary_add_test(voxel_grid_test LABELS unit
+    SOURCES formats/voxel_grid_test.cpp
+    LIBS granary_voxel_grid granary_core)

@@ -94,3 +94,23 @@ vtk_module_autoinit(TARGETS streamlines_vtk_bench MODULES VTK::CommonCore VTK::C
     VTK::FiltersFlowPaths VTK::IOXML)
 add_dependencies(streamlines_vtk_bench granary)  # it times the CLI too
 granary_target_warnings(streamlines_vtk_bench)
+
+# granary grid (a fresh process) against VTK's vtkPointInterpolator with a Gaussian kernel and
+# OpenVDB's trilinear point rasterisation of the same particles, its CPU time, --time-window and
+# peak RSS over steps. OpenVDB only in grid_openvdb_baseline.cpp.
+include(GranaryOpenVDB)
+granary_find_openvdb()
+find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel FiltersPoints)
+add_library(granary_grid_openvdb_baseline STATIC grid_openvdb_baseline.cpp)
+target_include_directories(granary_grid_openvdb_baseline PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(granary_grid_openvdb_baseline PRIVATE OpenVDB::openvdb)
+granary_target_warnings(granary_grid_openvdb_baseline)
+add_executable(grid_bench grid_bench.cpp grid_particles.cpp grid_breakdown.cpp
+    grid_vtk_baseline.cpp)
+target_include_directories(grid_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(grid_bench PRIVATE granary_grid_openvdb_baseline granary_cg_store
+    granary_vdb granary_store TBB::tbb fmt::fmt
+    nlohmann_json::nlohmann_json VTK::CommonCore VTK::CommonDataModel VTK::FiltersPoints)
+vtk_module_autoinit(TARGETS grid_bench MODULES ${VTK_LIBRARIES})
+add_dependencies(grid_bench granary)  # it times the CLI
+granary_target_warnings(grid_bench)

@@ -233,9 +233,10 @@ void deposit(const Gather& g, std::size_t i, const Coord& o, double* sums, grid:
             const double wxy = g.scale[i] * w[0].e[ix] * w[1].e[iy];
             const int row =
                 grid::leaf_offset(w[0].range[0] + ix, w[1].range[0] + iy, w[2].range[0]);
+            // A row of a leaf is 8 bits of one mask word.
+            mask.words[row >> 6] |= ((std::uint64_t{2} << (z1 - z0)) - 1) << ((row + z0) & 63);
             for (int iz = z0; iz <= z1; ++iz) {
                 const double weight = wxy * w[2].e[iz];
-                mask.set(row + iz);
                 double* s = sums + static_cast<std::size_t>(row + iz) * channels;
                 for (int c = 0; c < channels; ++c) {
                     s[c] += weight * q[c];

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <chrono>
 #include <filesystem>
 #include <iterator>
 
@@ -62,6 +63,20 @@ double default_width(const store::Store& store, std::size_t step) {
 }
 
 namespace {
+
+// Seconds since the last lap (or since construction).
+class Stopwatch {
+  public:
+    double lap() {
+        const auto now = std::chrono::steady_clock::now();
+        const double s = std::chrono::duration<double>(now - last_).count();
+        last_ = now;
+        return s;
+    }
+
+  private:
+    std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
 
 std::vector<std::string> names_of(const std::vector<grid::VoxelGrid>& grids) {
     std::vector<std::string> out;
@@ -137,9 +152,12 @@ std::vector<GridFileSummary> write_grid_files(const store::Store& store,
         for (std::size_t s = f.first_step; s <= f.last_step; ++s) {
             with_context(
                 fmt::format("coarse-graining step {} of '{}'", s, store.path().string()), [&] {
+                    Stopwatch clock;
                     load_cg_step(store, s, request.fields, read, loaded);
+                    f.read_seconds += clock.lap();
                     window.add(coarse_grain(loaded.particles, request.fields, request.settings),
                                fluid_grids(store, s, request));
+                    f.compute_seconds += clock.lap();
                 });
             f.particles += loaded.particles.count();
             on_step();
@@ -148,7 +166,9 @@ std::vector<GridFileSummary> write_grid_files(const store::Store& store,
         f.grids = names_of(grids);
         f.active_voxels = grids.empty() ? 0 : grids.front().topology->active_voxel_count();
         f.leaves = grids.empty() ? 0 : grids.front().topology->leaf_count();
+        Stopwatch clock;
         grid::write_vdb(file, grids, file_metadata(store, request, f, loaded.mass_from_density));
+        f.write_seconds = clock.lap();
         out.push_back(std::move(f));
     }
     return out;

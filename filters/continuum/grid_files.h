@@ -34,6 +34,10 @@ struct GridFileSummary {
     std::uint64_t active_voxels = 0;
     std::size_t leaves = 0;
     std::vector<std::string> grids;
+    /// Seconds spent reading the store, coarse-graining (and resampling fluids), writing.
+    double read_seconds = 0.0;
+    double compute_seconds = 0.0;
+    double write_seconds = 0.0;
 };
 
 /// The default kernel width of a store: half the median particle diameter at `step`.

@@ -139,7 +139,8 @@ void load_cg_step(const store::Store& store, std::size_t step,
     } else {
         out.mass.resize(n);
         for (std::size_t i = 0; i < n; ++i) {
-            const double v = 4.0 / 3.0 * std::numbers::pi * std::pow(out.radius[i], 3);
+            const double ri = out.radius[i];
+            const double v = 4.0 / 3.0 * std::numbers::pi * ri * ri * ri;
             out.mass[i] = static_cast<float>(options.particle_density * v);
         }
     }

@@ -87,7 +87,11 @@ nlohmann::json summary_json(const continuum::GridRunRequest& r,
                         {"particles", f.particles},
                         {"active_voxels", f.active_voxels},
                         {"leaves", f.leaves},
-                        {"grids", f.grids}});
+                        {"grids", f.grids},
+                        {"seconds",
+                         {{"read", f.read_seconds},
+                          {"compute", f.compute_seconds},
+                          {"write", f.write_seconds}}}});
     }
     return {{"voxel_size", r.settings.voxel_size},
             {"width", r.settings.kernel.width},

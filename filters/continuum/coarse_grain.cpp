@@ -1,11 +1,15 @@
-// Coarse-graining, gathered per output leaf: particles are binned into leaf-sized cells; each
-// leaf that some particle's cut-off ball reaches sums, over the particles of the cells around
-// it, the channels of cg_channels.h into 512 local voxel sums, then finishes its fields. Leaves
-// are disjoint, so threads never share a voxel and no lock is needed.
+// Coarse-graining, gathered per block of 2³ output leaves: particles are binned into
+// block-sized cells; each block that some particle's cut-off ball reaches sums, over the
+// particles of the cells around it, the channels of cg_channels.h into 16³ local voxel sums,
+// then finishes the fields of its eight leaves. Blocks are disjoint, so threads never share a
+// voxel and no lock is needed. Blocks rather than leaves: a particle's ball (typically 6–7
+// voxels across) then meets 2–3 blocks instead of 5–6 leaves, and each meeting costs a range,
+// its kernel factors and its channel values.
 #include "filters/continuum/coarse_grain.h"
 
 #include <fmt/format.h>
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
 
@@ -24,6 +28,27 @@ namespace {
 using grid::Coord;
 using grid::kLeafDim;
 using grid::kLeafVoxels;
+
+constexpr int kBlockLog2 = grid::kLeafLog2 + 1;
+constexpr int kBlockDim = 1 << kBlockLog2;  // voxels per block edge: two leaves
+constexpr int kBlockVoxels = kBlockDim * kBlockDim * kBlockDim;
+
+// A voxel's offset in its block's sums, z fastest (as leaf_offset numbers a leaf).
+constexpr int block_offset(std::int32_t i, std::int32_t j, std::int32_t k) {
+    constexpr std::int32_t m = kBlockDim - 1;
+    return ((i & m) << (2 * kBlockLog2)) | ((j & m) << kBlockLog2) | (k & m);
+}
+
+constexpr Coord block_origin(std::int32_t i, std::int32_t j, std::int32_t k) {
+    constexpr std::int32_t mask = ~(kBlockDim - 1);
+    return {i & mask, j & mask, k & mask};
+}
+
+// The active voxels of a block: a row along z is 16 bits of one word.
+struct BlockMask {
+    std::array<std::uint64_t, kBlockVoxels / 64> words{};
+    [[nodiscard]] bool test(int n) const { return ((words[n >> 6] >> (n & 63)) & 1U) != 0; }
+};
 
 struct FieldName {
     const char* name;
@@ -122,19 +147,18 @@ std::vector<std::string> grid_names(const std::vector<FieldRequest>& fields) {
 namespace granary::continuum {
 namespace {
 
-// Leaf origins are multiples of 8: 21 bits per axis after the shift (as LeafTopology packs).
+// Block origins are multiples of 16: 21 bits per axis after the shift.
 std::uint64_t cell_key(const Coord& o) {
     const auto axis = [](std::int32_t v) {
-        return static_cast<std::uint64_t>(static_cast<std::uint32_t>(v >> grid::kLeafLog2)) &
-               0x1FFFFF;
+        return static_cast<std::uint64_t>(static_cast<std::uint32_t>(v >> kBlockLog2)) & 0x1FFFFF;
     };
     return (axis(o[0]) << 42) | (axis(o[1]) << 21) | axis(o[2]);
 }
 
-// What every leaf's gather reads: the particles, their channels and weights, the cells.
+// What every block's gather reads: the particles, their channels and weights, the cells.
 struct Gather {
     // Every per-particle array here is in cell order (the order of the particle cells), so
-    // that a leaf's scan of the cells around it reads memory in sequence.
+    // that a block's scan of the cells around it reads memory in sequence.
     const CgParticles* particles = nullptr;  // as given
     const detail::ChannelLayout* layout = nullptr;
     std::vector<std::vector<float>> columns;  // the given arrays the layout reads, permuted
@@ -146,7 +170,7 @@ struct Gather {
     double gamma = 0.0;  // exp(−H²/W²)
     std::array<std::int32_t, 3> box_lo{};
     std::array<std::int32_t, 3> box_hi{};
-    int reach_leaves = 1;
+    int reach_blocks = 1;
     std::vector<std::uint32_t> order;  // input index of each particle in cell order
     std::unordered_map<std::uint64_t, std::pair<std::uint32_t, std::uint32_t>> cells;
     std::vector<Coord> cell_origins;
@@ -186,13 +210,12 @@ void axis_weights(const Gather& g, double x, AxisWeights<N>& w) {
     }
 }
 
-// Particle i's ranges inside the leaf at `o` (and the box); false when it misses the leaf.
-// Most particles of the cells around a leaf do, so this comes before any weight.
-bool leaf_ranges(const Gather& g, const float* x, const Coord& o,
-                 std::array<AxisWeights<kLeafDim>, 3>& w) {
+// Particle i's ranges inside the block at `o` (and the box); false when it misses the block.
+bool block_ranges(const Gather& g, const float* x, const Coord& o,
+                  std::array<AxisWeights<kBlockDim>, 3>& w) {
     for (int a = 0; a < 3; ++a) {
         w[a].range = reach_range(g, x[a], std::max(o[a], g.box_lo[a]),
-                                 std::min(o[a] + kLeafDim - 1, g.box_hi[a]));
+                                 std::min(o[a] + kBlockDim - 1, g.box_hi[a]));
         if (w[a].range[0] > w[a].range[1]) {
             return false;
         }
@@ -200,13 +223,13 @@ bool leaf_ranges(const Gather& g, const float* x, const Coord& o,
     return true;
 }
 
-// Adds particle i's weighted channels (C of them) to the voxels of the leaf at `o` within its
-// cut-off ball. C is a template argument so the channel loop unrolls.
+// Adds particle i's weighted channels (C of them) to the voxels of the block at `o` within
+// its cut-off ball. C is a template argument so the channel loop unrolls.
 template <int C>
-void deposit(const Gather& g, std::size_t i, const Coord& o, double* sums, grid::ActiveMask& mask) {
-    std::array<AxisWeights<kLeafDim>, 3> w;  // NOLINT(cppcoreguidelines-pro-type-member-init)
+void deposit(const Gather& g, std::size_t i, const Coord& o, double* sums, BlockMask& mask) {
+    std::array<AxisWeights<kBlockDim>, 3> w;  // NOLINT(cppcoreguidelines-pro-type-member-init)
     const float* x = &g.sorted.position[3 * i];
-    if (!leaf_ranges(g, x, o, w)) {
+    if (!block_ranges(g, x, o, w)) {
         return;
     }
     for (int a = 0; a < 3; ++a) {
@@ -231,9 +254,8 @@ void deposit(const Gather& g, std::size_t i, const Coord& o, double* sums, grid:
                 continue;
             }
             const double wxy = g.scale[i] * w[0].e[ix] * w[1].e[iy];
-            const int row =
-                grid::leaf_offset(w[0].range[0] + ix, w[1].range[0] + iy, w[2].range[0]);
-            // A row of a leaf is 8 bits of one mask word.
+            const int row = block_offset(w[0].range[0] + ix, w[1].range[0] + iy, w[2].range[0]);
+            // A row of a block is 16 bits of one mask word.
             mask.words[row >> 6] |= ((std::uint64_t{2} << (z1 - z0)) - 1) << ((row + z0) & 63);
             for (int iz = z0; iz <= z1; ++iz) {
                 const double weight = wxy * w[2].e[iz];
@@ -246,7 +268,7 @@ void deposit(const Gather& g, std::size_t i, const Coord& o, double* sums, grid:
     }
 }
 
-using DepositFn = void (*)(const Gather&, std::size_t, const Coord&, double*, grid::ActiveMask&);
+using DepositFn = void (*)(const Gather&, std::size_t, const Coord&, double*, BlockMask&);
 
 // The deposit for `channels` channels: unrolled up to 16, generic beyond.
 DepositFn deposit_for(int channels) {
@@ -289,9 +311,9 @@ double discrete_weight(const Gather& g, std::size_t i) {
 namespace granary::continuum {
 namespace {
 
-constexpr double kMaxIndex = 1 << 22;  // voxel indices stay well inside the 21-bit leaf keys
+constexpr double kMaxIndex = 1 << 22;  // voxel indices stay well inside the 21-bit cell keys
 
-Coord leaf_of_particle(const Gather& g, std::size_t i) {
+Coord block_of_particle(const Gather& g, std::size_t i) {
     Coord v{};
     for (int a = 0; a < 3; ++a) {
         const double u = g.particles->position[3 * i + a] / g.h;
@@ -303,17 +325,17 @@ Coord leaf_of_particle(const Gather& g, std::size_t i) {
         }
         v[a] = static_cast<std::int32_t>(std::lround(u));
     }
-    return grid::leaf_origin(v[0], v[1], v[2]);
+    return block_origin(v[0], v[1], v[2]);
 }
 
-// Sorts the particles by the leaf-sized cell of their nearest voxel.
+// Sorts the particles by the block-sized cell of their nearest voxel.
 void bin_particles(Gather& g) {
     const std::size_t n = g.particles->count();
     std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed;
     resize_large(keyed, n);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const auto& r) {
         for (std::size_t i = r.begin(); i < r.end(); ++i) {
-            keyed[i] = {cell_key(leaf_of_particle(g, i)), static_cast<std::uint32_t>(i)};
+            keyed[i] = {cell_key(block_of_particle(g, i)), static_cast<std::uint32_t>(i)};
         }
     });
     tbb::parallel_sort(keyed.begin(), keyed.end());
@@ -323,31 +345,32 @@ void bin_particles(Gather& g) {
         if (k == 0 || keyed[k].first != keyed[k - 1].first) {
             g.cells.emplace(keyed[k].first, std::pair<std::uint32_t, std::uint32_t>(
                                                 static_cast<std::uint32_t>(k), 0));
-            g.cell_origins.push_back(leaf_of_particle(g, keyed[k].second));
+            g.cell_origins.push_back(block_of_particle(g, keyed[k].second));
         }
         g.cells[keyed[k].first].second = static_cast<std::uint32_t>(k + 1);
     }
 }
 
-bool leaf_meets_box(const Gather& g, const Coord& o) {
+bool block_meets_box(const Gather& g, const Coord& o) {
     for (int a = 0; a < 3; ++a) {
-        if (o[a] + kLeafDim - 1 < g.box_lo[a] || o[a] > g.box_hi[a]) {
+        if (o[a] + kBlockDim - 1 < g.box_lo[a] || o[a] > g.box_hi[a]) {
             return false;
         }
     }
     return true;
 }
 
-// Every leaf within reach of an occupied cell (and meeting the box), sorted.
-std::vector<Coord> candidate_leaves(const Gather& g) {
+// Every block within reach of an occupied cell (and meeting the box), sorted.
+std::vector<Coord> candidate_blocks(const Gather& g) {
     std::vector<Coord> out;
-    const int l = g.reach_leaves;
+    const int l = g.reach_blocks;
     for (const auto& c : g.cell_origins) {
         for (int dx = -l; dx <= l; ++dx) {
             for (int dy = -l; dy <= l; ++dy) {
                 for (int dz = -l; dz <= l; ++dz) {
-                    const Coord o{c[0] + dx * kLeafDim, c[1] + dy * kLeafDim, c[2] + dz * kLeafDim};
-                    if (leaf_meets_box(g, o)) {
+                    const Coord o{c[0] + dx * kBlockDim, c[1] + dy * kBlockDim,
+                                  c[2] + dz * kBlockDim};
+                    if (block_meets_box(g, o)) {
                         out.push_back(o);
                     }
                 }
@@ -359,31 +382,31 @@ std::vector<Coord> candidate_leaves(const Gather& g) {
     return out;
 }
 
-// Where a particle's centre must lie to reach the voxels of the leaf at `o` (inside the box):
-// a slightly wide window, so the test only rejects; leaf_ranges decides exactly.
+// Where a particle's centre must lie to reach the voxels of the block at `o` (inside the box):
+// a slightly wide window, so the test only rejects; block_ranges decides exactly.
 std::array<float, 6> reach_window(const Gather& g, const Coord& o) {
     std::array<float, 6> w{};
     const double slack = g.reach + 1e-6 * g.h;
     for (int a = 0; a < 3; ++a) {
         w[a] = static_cast<float>(std::max(o[a], g.box_lo[a]) * g.h - slack);
-        w[3 + a] = static_cast<float>(std::min(o[a] + kLeafDim - 1, g.box_hi[a]) * g.h + slack);
+        w[3 + a] = static_cast<float>(std::min(o[a] + kBlockDim - 1, g.box_hi[a]) * g.h + slack);
     }
     return w;
 }
 
-// The channel sums of one leaf over the particles of the cells around it.
-void gather_leaf(const Gather& g, const Coord& o, std::vector<double>& sums,
-                 grid::ActiveMask& mask) {
+// The channel sums of one block over the particles of the cells around it.
+void gather_block(const Gather& g, const Coord& o, std::vector<double>& sums, BlockMask& mask) {
     std::fill(sums.begin(), sums.end(), 0.0);
+    mask = BlockMask{};
     const DepositFn add = deposit_for(g.layout->count);
     const auto window = reach_window(g, o);
     const float* x = g.sorted.position.data();
-    const int l = g.reach_leaves;
+    const int l = g.reach_blocks;
     for (int dx = -l; dx <= l; ++dx) {
         for (int dy = -l; dy <= l; ++dy) {
             for (int dz = -l; dz <= l; ++dz) {
-                const auto it = g.cells.find(
-                    cell_key({o[0] + dx * kLeafDim, o[1] + dy * kLeafDim, o[2] + dz * kLeafDim}));
+                const auto it = g.cells.find(cell_key(
+                    {o[0] + dx * kBlockDim, o[1] + dy * kBlockDim, o[2] + dz * kBlockDim}));
                 if (it == g.cells.end()) {
                     continue;
                 }
@@ -496,7 +519,7 @@ Gather prepare(const CgParticles& p, const detail::ChannelLayout& layout,
     g.reach = s.kernel.reach();
     g.inv_two_w2 = 0.5 / (s.kernel.width * s.kernel.width);
     g.gamma = std::exp(-2.0 * g.h * g.h * g.inv_two_w2);
-    g.reach_leaves = static_cast<int>(std::ceil((std::ceil(g.reach / g.h) + 1.0) / kLeafDim));
+    g.reach_blocks = static_cast<int>(std::ceil((std::ceil(g.reach / g.h) + 1.0) / kBlockDim));
     set_box(g, s);
     bin_particles(g);
     sort_particles(g);
@@ -542,6 +565,22 @@ std::shared_ptr<const grid::LeafTopology> compact(double h, std::vector<Coord>& 
     return std::make_shared<grid::LeafTopology>(h, std::move(leaves), std::move(masks));
 }
 
+// The fields of output leaf n (origin `leaf`) from its block's sums.
+void finish_leaf(const std::vector<FieldRequest>& fields, const detail::ChannelLayout& layout,
+                 const Coord& leaf, const std::vector<double>& sums, const BlockMask& block_mask,
+                 std::size_t n, grid::ActiveMask& mask, std::vector<grid::VoxelGrid>& grids) {
+    for (int o = 0; o < kLeafVoxels; ++o) {
+        const int at =
+            block_offset(leaf[0] + (o >> 6), leaf[1] + ((o >> 3) & 7), leaf[2] + (o & 7));
+        if (!block_mask.test(at)) {
+            continue;
+        }
+        mask.set(o);
+        detail::finish_voxel(fields, layout, &sums[static_cast<std::size_t>(at) * layout.count],
+                             n * kLeafVoxels + static_cast<std::size_t>(o), grids);
+    }
+}
+
 }  // namespace
 
 std::vector<grid::VoxelGrid> coarse_grain(const CgParticles& particles,
@@ -550,19 +589,27 @@ std::vector<grid::VoxelGrid> coarse_grain(const CgParticles& particles,
     check_settings(particles, settings);
     const auto layout = detail::plan_channels(fields, particles);
     const Gather g = prepare(particles, layout, settings);
-    auto leaves = candidate_leaves(g);
+    const auto blocks = candidate_blocks(g);
+    constexpr int kLeavesPerBlock = 8;
+    std::vector<Coord> leaves(blocks.size() * kLeavesPerBlock);
     std::vector<grid::ActiveMask> masks(leaves.size());
     auto grids = detail::make_grids(fields, particles, leaves.size());
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, leaves.size(), 1), [&](const auto& r) {
-        std::vector<double> sums(static_cast<std::size_t>(kLeafVoxels) * layout.count);
-        for (std::size_t n = r.begin(); n < r.end(); ++n) {
-            gather_leaf(g, leaves[n], sums, masks[n]);
-            for (int o = 0; o < kLeafVoxels; ++o) {
-                if (masks[n].test(o)) {
-                    detail::finish_voxel(fields, layout,
-                                         &sums[static_cast<std::size_t>(o) * layout.count],
-                                         n * kLeafVoxels + static_cast<std::size_t>(o), grids);
-                }
+    // One block's sums per thread, reused: a fresh 200 kB buffer per task would be fresh pages
+    // each time (glibc maps allocations that large), and faulting them in costs more than
+    // filling them.
+    tbb::enumerable_thread_specific<std::vector<double>> scratch(
+        static_cast<std::size_t>(kBlockVoxels) * layout.count);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks.size(), 1), [&](const auto& r) {
+        auto& sums = scratch.local();
+        BlockMask block_mask;
+        for (std::size_t b = r.begin(); b < r.end(); ++b) {
+            gather_block(g, blocks[b], sums, block_mask);
+            for (int sub = 0; sub < kLeavesPerBlock; ++sub) {
+                const std::size_t n = b * kLeavesPerBlock + static_cast<std::size_t>(sub);
+                leaves[n] = {blocks[b][0] + ((sub >> 2) & 1) * kLeafDim,
+                             blocks[b][1] + ((sub >> 1) & 1) * kLeafDim,
+                             blocks[b][2] + (sub & 1) * kLeafDim};
+                finish_leaf(fields, layout, leaves[n], sums, block_mask, n, masks[n], grids);
             }
         }
     });

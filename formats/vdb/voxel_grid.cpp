@@ -47,13 +47,13 @@ LeafTopology::LeafTopology(double voxel_size, std::vector<Coord> origins,
     index_.reserve(origins_.size());
     for (std::size_t n = 0; n < origins_.size(); ++n) {
         const auto& o = origins_[n];
-        if (o != leaf_origin(o[0], o[1], o[2]) || (n > 0 && !(origins_[n - 1] < o))) {
+        if (o != leaf_origin(o[0], o[1], o[2]) ||
+            !index_.emplace(pack(o), static_cast<std::uint32_t>(n)).second) {
             throw ValueError(
-                fmt::format("leaf {} at ({}, {}, {}) is not a sorted, unique leaf "
-                            "origin",
+                fmt::format("leaf {} at ({}, {}, {}) is not a leaf origin or is "
+                            "there twice",
                             n, o[0], o[1], o[2]));
         }
-        index_.emplace(pack(o), static_cast<std::uint32_t>(n));
     }
 }
 

@@ -48,7 +48,7 @@ struct ActiveMask {
 class LeafTopology {
   public:
     LeafTopology() = default;
-    /// `origins` sorted (x, then y, then z) and unique, one mask per origin.
+    /// `origins` unique leaf origins (in any order), one mask per origin.
     LeafTopology(double voxel_size, std::vector<Coord> origins, std::vector<ActiveMask> masks);
 
     [[nodiscard]] double voxel_size() const { return voxel_size_; }

@@ -72,8 +72,9 @@ TEST(VoxelGrid, TrilinearSamplingReproducesALinearFieldAcrossLeaves) {
     EXPECT_EQ(sample_trilinear(g, {1.0, 1.0, 1.0}).active_corners, 0);
 }
 
-TEST(VoxelGrid, TopologiesMustBeSortedUniqueLeafOrigins) {
-    EXPECT_THROW(LeafTopology(0.1, {{8, 0, 0}, {0, 0, 0}}, std::vector<ActiveMask>(2)), ValueError);
+TEST(VoxelGrid, TopologiesMustBeUniqueLeafOrigins) {
+    EXPECT_NO_THROW(LeafTopology(0.1, {{8, 0, 0}, {0, 0, 0}}, std::vector<ActiveMask>(2)));
+    EXPECT_THROW(LeafTopology(0.1, {{8, 0, 0}, {8, 0, 0}}, std::vector<ActiveMask>(2)), ValueError);
     EXPECT_THROW(LeafTopology(0.1, {{3, 0, 0}}, std::vector<ActiveMask>(1)), ValueError);
     EXPECT_THROW(LeafTopology(0.0, {}, {}), ValueError);
     EXPECT_THROW(LeafTopology(0.1, {{0, 0, 0}}, {}), ValueError);

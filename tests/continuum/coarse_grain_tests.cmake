@@ -9,7 +9,8 @@ granary_add_test(grid_cli_test LABELS "unit;cli"
     LIBS granary_vdb granary_voxel_grid granary_generate granary_test_support
          nlohmann_json::nlohmann_json fmt::fmt)
 target_compile_definitions(grid_cli_test PRIVATE GRANARY_CLI="$<TARGET_FILE:granary>"
-    GRANARY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    GRANARY_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    GRANARY_REAL_RUNS_DIR="${PROJECT_SOURCE_DIR}/../shared/real-runs")
 add_dependencies(grid_cli_test granary)
 
 # The voxel grid type every continuum piece shares.

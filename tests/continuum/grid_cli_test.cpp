@@ -49,9 +49,9 @@ TEST(GridCli, FilesThatOpenVdbsPythonReadsAndNumpyAgreesWith) {
     const auto e = granary(fmt::format("export {} --step 3 --surfaces off -o {} --quiet",
                                        rotating_store().string(), particles.string()));
     ASSERT_EQ(e.rc, 0) << e.output;
-    const auto check = testing::run_command(
-        fmt::format("/usr/bin/python3 {}/tests/continuum/grid_vdb_check.py {} {} 2500 2>&1",
-                    GRANARY_SOURCE_DIR, grid.string(), particles.string()));
+    const auto check = testing::run_command(fmt::format(
+        "/usr/bin/python3 {}/tests/continuum/grid_vdb_check.py {} {} --density 2500 2>&1",
+        GRANARY_SOURCE_DIR, grid.string(), particles.string()));
     ASSERT_EQ(check.rc, 0) << check.output;
     EXPECT_LT(nlohmann::json::parse(check.output)["worst_relative"].get<double>(), 2e-5);
     // Our own reader sees the same grids and the metadata the issue asks for.
@@ -64,6 +64,44 @@ TEST(GridCli, FilesThatOpenVdbsPythonReadsAndNumpyAgreesWith) {
     EXPECT_EQ(velocity.components, 3);
     EXPECT_DOUBLE_EQ(velocity.voxel_size(), 0.004);
     EXPECT_GT(velocity.topology->active_voxel_count(), 10000U);
+}
+
+// A run LIGGGHTS simulated and VTK's vtkEnSightWriter exported (../shared/real-runs/chute):
+// polydisperse, collisional, masses and spins of its own, shuffled. Every field the file
+// holds is recomputed by numpy, and the integrals equal the particles' volume and mass.
+TEST(GridCli, ARealLiggghtsRunAgreesWithNumpyAndConservesMass) {
+    const std::filesystem::path chute = GRANARY_REAL_RUNS_DIR "/chute/chute.0.case";
+    if (!std::filesystem::exists(chute) ||
+        testing::run_command("/usr/bin/python3 -c 'import pyopenvdb, vtk, numpy' 2>/dev/null").rc !=
+            0) {
+        GRANARY_SKIP_UNLESS_REQUIRED("../shared/real-runs/chute or pyopenvdb/vtk/numpy is absent");
+    }
+    const auto store = testing::scratch_path("chute.store");
+    ASSERT_EQ(granary(fmt::format("convert {} {} --quiet", chute.string(), store.string())).rc, 0);
+    const auto grid = testing::scratch_path("chute.vdb");
+    const auto particles = testing::scratch_path("chute.vtp");
+    const auto run = granary(fmt::format(
+        "grid {} --step 20 --fields solid_fraction,density,velocity,granular_temperature,"
+        "angular_velocity,mean:type_n,kinetic_pressure -o {} --json",
+        store.string(), grid.string()));
+    ASSERT_EQ(run.rc, 0) << run.output;
+    // The default width is half the median diameter: LIGGGHTS' radii 1.0–2.0 mm give 1.3 mm.
+    EXPECT_NEAR(nlohmann::json::parse(run.output)["width"].get<double>(), 0.0013, 1e-4);
+    ASSERT_EQ(granary(fmt::format("export {} --step 20 --surfaces off -o {} --quiet",
+                                  store.string(), particles.string()))
+                  .rc,
+              0);
+    const auto check = testing::run_command(fmt::format(
+        "/usr/bin/python3 {}/tests/continuum/grid_vdb_check.py {} {} --mass mass_n --radius "
+        "radius_n --velocity velocity_n 2>&1",
+        GRANARY_SOURCE_DIR, grid.string(), particles.string()));
+    ASSERT_EQ(check.rc, 0) << check.output;
+    EXPECT_FALSE(grid::read_vdb_metadata(grid).numbers.contains("particle_density"))
+        << "masses came from mass_n";
+    const auto type = grid::read_vdb_grid(grid, "mean:type_n");
+    for (const float t : type.values) {
+        EXPECT_TRUE(t == 0.0f || (t >= 1.0f - 1e-5f && t <= 2.0f + 1e-5f)) << t;
+    }
 }
 
 TEST(GridCli, SequencesNameAFilePerStepAndWindowsAverageAroundIt) {

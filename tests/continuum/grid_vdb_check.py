@@ -2,8 +2,12 @@
 the same step from a .vtp written by `granary export` with VTK, and recomputes the fields by
 the definition at random active voxels with numpy: the independent check of our files.
 
-usage: grid_vdb_check.py GRID.vdb PARTICLES.vtp PARTICLE_DENSITY
+usage: grid_vdb_check.py GRID.vdb PARTICLES.vtp (--density RHO | --mass NAME)
+                         [--radius NAME] [--velocity NAME]
+Also checks that the grid's integrals of solid fraction and density equal the particles' volume
+and mass within 0.1 % (the file must cover every particle's kernel: no --box).
 Exits non-zero with a message on the first mismatch; prints a JSON summary when all agree."""
+import argparse
 import json
 import math
 import sys
@@ -18,23 +22,46 @@ def fail(message):
     sys.exit(f"grid_vdb_check: {message}")
 
 
-def read_particles(path):
+def read_particles(args):
     reader = vtk.vtkXMLPolyDataReader()
-    reader.SetFileName(path)
+    reader.SetFileName(args.particles)
     reader.Update()
     poly = reader.GetOutput()
-    # The export holds the particles' polydata and may hold surfaces in a multiblock; a plain
-    # .vtp of the step has the particles' points with their attributes.
+    # A .vtp of one step from granary export: the particles' points with their attributes.
     x = vtk_to_numpy(poly.GetPoints().GetData()).astype(np.float64)
     data = poly.GetPointData()
-    r = vtk_to_numpy(data.GetArray("radius")).astype(np.float64)
-    v = vtk_to_numpy(data.GetArray("velocity")).astype(np.float64)
-    return x, r, v
+
+    def column(name):
+        array = data.GetArray(name)
+        if array is None:
+            fail(f"{args.particles} has no point array {name}")
+        return vtk_to_numpy(array).astype(np.float64)
+
+    r = column(args.radius)
+    v = column(args.velocity)
+    m = column(args.mass) if args.mass else args.density * 4.0 / 3.0 * math.pi * r ** 3
+    return x, r, v, m
+
+
+def check_integrals(by_name, h, r, m):
+    """∫ν dV = Σ V and ∫ρ dV = Σ m over every voxel of the file."""
+    for name, want in (("solid_fraction", (4 / 3 * math.pi * r ** 3).sum()),
+                       ("density", m.sum())):
+        total = sum(item.value for item in by_name[name].citerOnValues()) * h ** 3
+        if abs(total - want) > 1e-3 * want:
+            fail(f"integral of {name} {total} against the particles' {want}")
 
 
 def main():
-    grid_path, particles_path, particle_density = sys.argv[1], sys.argv[2], float(sys.argv[3])
-    grids, meta = vdb.readAll(grid_path)
+    parser = argparse.ArgumentParser()
+    parser.add_argument("grid")
+    parser.add_argument("particles")
+    parser.add_argument("--density", type=float, default=2500.0)
+    parser.add_argument("--mass")
+    parser.add_argument("--radius", default="radius")
+    parser.add_argument("--velocity", default="velocity")
+    args = parser.parse_args()
+    grids, meta = vdb.readAll(args.grid)
     by_name = {g.name: g for g in grids}
     for name in ("solid_fraction", "density", "velocity", "granular_temperature"):
         if name not in by_name:
@@ -53,8 +80,9 @@ def main():
     w, c = meta["width"], meta["cutoff"]
     z = (2 * math.pi * w * w) ** 1.5 * (math.erf(c / math.sqrt(2))
                                         - math.sqrt(2 / math.pi) * c * math.exp(-c * c / 2))
-    x, r, v = read_particles(particles_path)
-    m = particle_density * 4.0 / 3.0 * math.pi * r ** 3
+    x, r, v, m = read_particles(args)
+    if meta["width"] >= 0.5 * h:
+        check_integrals(by_name, h, r, m)
     nu_acc = by_name["solid_fraction"].getConstAccessor()
     rho_acc = by_name["density"].getConstAccessor()
     u_acc = velocity.getConstAccessor()

@@ -112,5 +112,7 @@ target_link_libraries(grid_bench PRIVATE granary_grid_openvdb_baseline granary_c
     granary_vdb granary_store TBB::tbb fmt::fmt
     nlohmann_json::nlohmann_json VTK::CommonCore VTK::CommonDataModel VTK::FiltersPoints)
 vtk_module_autoinit(TARGETS grid_bench MODULES ${VTK_LIBRARIES})
-add_dependencies(grid_bench granary)  # it times the CLI
+add_executable(grid_rss_launcher grid_rss_launcher.cpp)
+granary_target_warnings(grid_rss_launcher)
+add_dependencies(grid_bench granary grid_rss_launcher)  # it times the CLI through the launcher
 granary_target_warnings(grid_bench)

@@ -22,6 +22,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include "bench/bench_main.h"
@@ -52,6 +53,7 @@ struct Options {
     int reps = 3;
     int vtk_reps = 1;
     fs::path granary;
+    fs::path launcher;      // grid_rss_launcher, beside this program
     bool only_cli = false;  // the command alone (for profiling)
 };
 
@@ -79,10 +81,11 @@ Options parse(int argc, char** argv) {
             throw std::runtime_error("unknown option " + a);
         }
     }
+    const auto self = fs::read_symlink("/proc/self/exe");
     if (o.granary.empty()) {
-        o.granary = fs::read_symlink("/proc/self/exe").parent_path().parent_path() /
-                    "tools/granary/granary";
+        o.granary = self.parent_path().parent_path() / "tools/granary/granary";
     }
+    o.launcher = self.parent_path() / "grid_rss_launcher";
     return o;
 }
 
@@ -107,7 +110,20 @@ struct CliRun {
     ProcessUsage usage;
     std::uint64_t active_voxels = 0;  // of its first file
     std::size_t files = 0;
+    // The command's own read / compute / write seconds of its first file, when its --json
+    // summary gives them (negative otherwise).
+    double read = -1.0, compute = -1.0, write = -1.0;
 };
+
+void read_own_seconds(const nlohmann::json& file, CliRun& run) {
+    if (!file.contains("seconds") || !file.at("seconds").is_object()) {
+        return;
+    }
+    const auto& s = file.at("seconds");
+    run.read = s.value("read", -1.0);
+    run.compute = s.value("compute", -1.0);
+    run.write = s.value("write", -1.0);
+}
 
 // Median wall, CPU and peak RSS of `reps` runs after one that warms the page cache. Each run
 // writes into an emptied folder (untimed), so none also frees the last one's files.
@@ -120,7 +136,8 @@ CliRun grid_cli(const Options& o, const fs::path& store, const GridCase& c) {
         fs::create_directories(out);
         const auto args =
             with({"grid", store.string(), "-o", (out / "grid.vdb").string(), "--json"}, c.args);
-        run.usage = run_measured(o.granary.string(), args, o.dir / "grid.json");
+        run.usage = run_measured(o.launcher.string(), o.granary.string(), args, o.dir / "grid.json",
+                                 o.dir / "usage.txt");
         if (r > 0) {
             wall.push_back(run.usage.wall);
             cpu.push_back(run.usage.cpu);
@@ -132,6 +149,7 @@ CliRun grid_cli(const Options& o, const fs::path& store, const GridCase& c) {
     const auto summary = nlohmann::json::parse(in);
     run.files = summary.at("files").size();
     run.active_voxels = summary.at("files").at(0).at("active_voxels").get<std::uint64_t>();
+    read_own_seconds(summary.at("files").at(0), run);  // of the last run
     return run;
 }
 
@@ -320,24 +338,34 @@ void cpu_table(const Options& o, const fs::path& store, const CliRun& coarse) {
 
 // --- Where the command's time goes --------------------------------------------------------------
 
-void phases_table(const Options& o, const fs::path& store) {
+std::string own(double s) {
+    return s < 0.0 ? std::string("–") : secs(s);
+}
+
+void phases_table(const Options& o, const fs::path& store, const CliRun& cli) {
     const auto p = grid_phases(store, kStep, kVoxel, kWidth, kCutoff, o.dir / "phases.vdb", o.reps);
     fmt::print(
-        "### Where a step's time goes (in process, the calls write_grid_files makes; 10 mm "
-        "voxels, 4 default fields, {} active voxels)\n\n",
+        "### Where a step's time goes (10 mm voxels, 4 default fields, {} active "
+        "voxels)\n\n",
         with_commas(p.active_voxels));
-    fmt::print("| phase | time | CPU time |\n| --- | ---: | ---: |\n");
-    const std::pair<const char*, Times> rows[] = {
-        {"store::Store::open", p.open},
-        {"continuum::load_cg_step (particles read, radii, masses)", p.load},
-        {"continuum::coarse_grain (TBB, all threads)", p.coarse_grain},
-        {"continuum::coarse_grain on one thread (tbb::global_control)", p.coarse_grain_single},
-        {"grid::write_vdb", p.write},
+    fmt::print(
+        "| phase | in process, warm: time | CPU time | the command's own --json seconds "
+        "(last fresh process) |\n| --- | ---: | ---: | ---: |\n");
+    const std::tuple<const char*, Times, double> rows[] = {
+        {"store::Store::open", p.open, -1.0},
+        {"continuum::load_cg_step (particles read, radii, masses)", p.load, cli.read},
+        {"continuum::coarse_grain (TBB, all threads)", p.coarse_grain, cli.compute},
+        {"continuum::coarse_grain on one thread (tbb::global_control)", p.coarse_grain_single,
+         -1.0},
+        {"grid::write_vdb", p.write, cli.write},
     };
-    for (const auto& [what, t] : rows) {
-        fmt::print("| {} | {} | {} |\n", what, secs(t.wall), secs(t.cpu));
+    for (const auto& [what, t, command] : rows) {
+        fmt::print("| {} | {} | {} | {} |\n", what, secs(t.wall), secs(t.cpu), own(command));
     }
-    fmt::print("\nMedians of {} after one that warms.\n\n", o.reps);
+    fmt::print(
+        "\nIn process: the calls write_grid_files makes, medians of {} after one that "
+        "warms (the process's heap and the store's pages already touched).\n\n",
+        o.reps);
 }
 
 // --- --time-window K against one step ---------------------------------------------------------
@@ -424,7 +452,7 @@ int run(int argc, char** argv) {
                    secs(coarse.density.usage.wall));
         return 0;
     }
-    phases_table(o, uniform);
+    phases_table(o, uniform, coarse.four_fields);
     cpu_table(o, uniform, coarse.four_fields);
     time_window_table(o, uniform);
     steps_table(o, walk);

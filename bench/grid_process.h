@@ -1,16 +1,16 @@
 #pragma once
 // A program run as a fresh process with what the grid benchmark reads off it: wall time, CPU time
-// (user + system) and peak resident memory of the child alone (bench_process.h's run_process
-// gives the first two; peak RSS needs the child's own rusage from wait4, since
-// getrusage(RUSAGE_CHILDREN) keeps the largest of all children so far), its standard output
-// kept in a file (the --json summary).
+// (user + system) and peak resident memory of the child alone, its standard output kept in a file
+// (the --json summary). bench_process.h's run_process gives the first two; the peak RSS comes
+// through grid_rss_launcher (beside this benchmark), since a child the benchmark spawns itself
+// reports the benchmark's own peak (see grid_rss_launcher.cpp).
 
 #include <fcntl.h>
 #include <spawn.h>
-#include <sys/resource.h>
 #include <sys/wait.h>
 
 #include <filesystem>
+#include <fstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -27,11 +27,14 @@ struct ProcessUsage {
     double peak_rss_mib = 0.0;  ///< the child's largest resident set
 };
 
-/// Runs `program args...` with its standard output written to `stdout_file`, and waits for it.
-/// Throws std::runtime_error when it cannot start or exits non-zero.
-inline ProcessUsage run_measured(const std::string& program, const std::vector<std::string>& args,
-                                 const std::filesystem::path& stdout_file) {
-    std::vector<std::string> words = {program};
+/// Runs `program args...` through `launcher` (grid_rss_launcher) with its standard output
+/// written to `stdout_file`, its report to `report_file`, and waits for it. Throws
+/// std::runtime_error when it cannot start or exits non-zero.
+inline ProcessUsage run_measured(const std::string& launcher, const std::string& program,
+                                 const std::vector<std::string>& args,
+                                 const std::filesystem::path& stdout_file,
+                                 const std::filesystem::path& report_file) {
+    std::vector<std::string> words = {launcher, report_file.string(), program};
     words.insert(words.end(), args.begin(), args.end());
     std::vector<char*> argv;
     for (auto& w : words) {
@@ -44,26 +47,30 @@ inline ProcessUsage run_measured(const std::string& program, const std::vector<s
                                      0644);
     const auto start = Clock::now();
     pid_t pid = 0;
-    const int spawned = posix_spawn(&pid, program.c_str(), &actions, nullptr, argv.data(), environ);
+    const int spawned =
+        posix_spawn(&pid, launcher.c_str(), &actions, nullptr, argv.data(), environ);
     posix_spawn_file_actions_destroy(&actions);
     if (spawned != 0) {
-        throw std::runtime_error("cannot start " + program);
+        throw std::runtime_error("cannot start " + launcher);
     }
     int status = 0;
-    rusage usage{};
-    if (wait4(pid, &status, 0, &usage) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    if (waitpid(pid, &status, 0) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
         std::string line;
-        for (const auto& w : words) {
-            line += w + " ";
+        for (std::size_t i = 2; i < words.size(); ++i) {
+            line += words[i] + " ";
         }
         throw std::runtime_error(line + "failed");
     }
-    const double wall = seconds_since(start);
-    auto tv = [](const timeval& t) {
-        return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
-    };
-    return {wall, tv(usage.ru_utime) + tv(usage.ru_stime),
-            static_cast<double>(usage.ru_maxrss) / 1024.0};  // ru_maxrss is in KiB on Linux
+    ProcessUsage u;
+    u.wall = seconds_since(start);
+    double rss_kib = 0.0, user = 0.0, system = 0.0;
+    std::ifstream report(report_file);
+    if (!(report >> rss_kib >> user >> system)) {
+        throw std::runtime_error("no report in " + report_file.string());
+    }
+    u.cpu = user + system;
+    u.peak_rss_mib = rss_kib / 1024.0;
+    return u;
 }
 
 }  // namespace granary::bench

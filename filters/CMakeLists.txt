@@ -12,11 +12,17 @@ target_include_directories(granary_surfaces PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(granary_surfaces PUBLIC granary_store PRIVATE fmt::fmt granary_core)
 granary_target_warnings(granary_surfaces)
 
+# A store's attributes by what they mean (render and the continuum).
+add_library(granary_store_attributes store_attributes.cpp)
+target_include_directories(granary_store_attributes PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(granary_store_attributes PUBLIC granary_store granary_attribute_roles)
+granary_target_warnings(granary_store_attributes)
+
 # Scenes for the renderers from a store's step.
 add_library(granary_store_scene render/store_scene.cpp)
 target_include_directories(granary_store_scene PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(granary_store_scene PUBLIC granary_store granary_scene
-    PRIVATE granary_surfaces fmt::fmt granary_core)
+    PRIVATE granary_surfaces granary_store_attributes fmt::fmt granary_core)
 granary_target_warnings(granary_store_scene)
 
 # The defaults of a view of a store's steps (colour-by, ranges, camera, pathline tubes), shared by
@@ -24,7 +30,7 @@ granary_target_warnings(granary_store_scene)
 add_library(granary_store_view render/store_view.cpp)
 target_include_directories(granary_store_view PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(granary_store_view PUBLIC granary_store_scene granary_vtp_reader
-    granary_scene PRIVATE granary_core)
+    granary_scene PRIVATE granary_store_attributes granary_core)
 granary_target_warnings(granary_store_view)
 
 # The continuum (filters/continuum/README.md): each piece declares its library in its own file.

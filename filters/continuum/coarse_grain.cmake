@@ -11,7 +11,7 @@ granary_target_warnings(granary_coarse_grain)
 add_library(granary_cg_store ${CMAKE_CURRENT_LIST_DIR}/store_particles.cpp)
 target_include_directories(granary_cg_store PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(granary_cg_store PUBLIC granary_coarse_grain granary_store
-    PRIVATE granary_converters fmt::fmt granary_core)
+    PRIVATE granary_store_attributes fmt::fmt granary_core)
 granary_target_warnings(granary_cg_store)
 
 # Store steps → .vdb files (granary grid).

@@ -6,23 +6,15 @@
 #include <cctype>
 #include <numbers>
 
-#include "converters/attribute_roles.h"
 #include "core/error.h"
+#include "filters/store_attributes.h"
 
 namespace granary::continuum {
 namespace {
 
 using convert::AttributeRole;
-
-// The store's attribute (after position) playing `role`, by the names solvers use.
-std::optional<std::string> attribute_with_role(const store::Store& store, AttributeRole role) {
-    for (const auto& name : store.attribute_names({})) {
-        if (convert::attribute_role(name) == role) {
-            return name;
-        }
-    }
-    return std::nullopt;
-}
+using filters::attribute_with_role;
+using filters::size_attribute;
 
 std::string lower(std::string s) {
     std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
@@ -50,8 +42,7 @@ const store::AttributeInfo& info(const store::Store& store, const std::string& n
 
 struct Reads {
     std::vector<std::string> names;
-    std::optional<std::string> radius;
-    bool radius_is_diameter = false;
+    filters::SizeAttribute size;
     std::optional<std::string> mass;
     std::optional<std::string> velocity;
     std::optional<std::string> angular_velocity;
@@ -64,19 +55,16 @@ bool needs(const std::vector<FieldRequest>& fields, std::initializer_list<Field>
 }
 
 Reads plan_reads(const store::Store& store, const std::vector<FieldRequest>& fields) {
-    Reads r;
-    r.radius = attribute_with_role(store, AttributeRole::radius);
-    if (!r.radius) {
-        r.radius = attribute_with_role(store, AttributeRole::diameter);
-        r.radius_is_diameter = true;
-    }
-    if (!r.radius) {
+    const auto size = size_attribute(store);
+    if (!size) {
         throw ValueError(
             fmt::format("'{}' has no radius or diameter attribute; the coarse-"
                         "graining needs particle sizes",
                         store.path().string()));
     }
-    r.names.push_back(*r.radius);
+    Reads r;
+    r.size = *size;
+    r.names.push_back(size->name);
     if ((r.mass = mass_attribute(store))) {
         r.names.push_back(*r.mass);
     }
@@ -126,12 +114,7 @@ void load_cg_step(const store::Store& store, std::size_t step,
     const Reads r = plan_reads(store, fields);
     store.read_step_into(step, r.names, options.box, out.step);
     const std::size_t n = out.step.count();
-    const auto radius = column(store, out, r.names, *r.radius, 1);
-    out.radius.assign(radius.begin(), radius.end());
-    if (r.radius_is_diameter) {
-        for (auto& v : out.radius)
-            v *= 0.5f;
-    }
+    filters::radii_from(r.size, column(store, out, r.names, r.size.name, 1), out.radius);
     out.mass_from_density = !r.mass;
     if (r.mass) {
         const auto m = column(store, out, r.names, *r.mass, 1);

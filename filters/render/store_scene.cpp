@@ -1,5 +1,7 @@
 #include "filters/render/store_scene.h"
 
+#include "filters/store_attributes.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -73,16 +75,15 @@ render::Scene scene_from_store(const store::Store& store, const StoreSceneReques
         render::Scene scene;
         render::ParticleBatch batch;
         batch.name = "particles";
-        // Radii: the radius attribute, half the diameter, or one given value.
+        // Radii: the named attribute; by default the radius or diameter attribute however the
+        // run spells it; else one given value.
         std::vector<float> radii;
-        std::string radius_name = request.radius_by;
+        const std::string& radius_name = request.radius_by;
+        const auto found = radius_name == "radius" ? size_attribute(store) : std::nullopt;
         if (has_attribute(store, radius_name)) {
             radii = particle_scalar(store, p, {}, radius_name);
-        } else if (radius_name == "radius" && has_attribute(store, "diameter")) {
-            radii = particle_scalar(store, p, {}, "diameter");
-            for (auto& r : radii) {
-                r *= 0.5f;
-            }
+        } else if (found) {
+            radii_from(*found, particle_scalar(store, p, {}, found->name), radii);
         } else if (request.radius > 0.0f) {
             radii.assign(p.count(), request.radius);
         } else {

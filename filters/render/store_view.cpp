@@ -4,6 +4,7 @@
 #include <limits>
 #include <vector>
 
+#include "filters/store_attributes.h"
 #include "scene/colormap.h"
 
 namespace granary::filters {
@@ -17,7 +18,7 @@ bool store_has(const store::Store& store, const std::string& name) {
 // The attribute that colours the particles when the options leave it to us or say "type".
 std::string resolve_color_by(const store::Store& store, const std::string& asked) {
     if (asked.empty()) {
-        return store_has(store, "velocity") ? "velocity" : "";
+        return attribute_with_role(store, convert::AttributeRole::velocity).value_or("");
     }
     if (asked == "type") {
         for (const char* alias : {"type", "material", "particle_type", "species"}) {
@@ -25,6 +26,7 @@ std::string resolve_color_by(const store::Store& store, const std::string& asked
                 return alias;
             }
         }
+        return attribute_with_role(store, convert::AttributeRole::kind).value_or(asked);
     }
     return asked;
 }

@@ -98,6 +98,16 @@ TEST(GridCli, ARealLiggghtsRunAgreesWithNumpyAndConservesMass) {
     ASSERT_EQ(check.rc, 0) << check.output;
     EXPECT_FALSE(grid::read_vdb_metadata(grid).numbers.contains("particle_density"))
         << "masses came from mass_n";
+    // The run's own names size and colour its particles in a render of the grid's slice.
+    const auto picture = granary(fmt::format(
+        "render {} --step 20 --grid {} --slice velocity:0.1,0.02,0.04:0,1,0 --width 64 --height "
+        "32 -o {} --json",
+        store.string(), grid.string(), testing::scratch_path("chute.png").string()));
+    ASSERT_EQ(picture.rc, 0) << picture.output;
+    const auto rendered = nlohmann::json::parse(picture.output);
+    EXPECT_EQ(rendered["color_by"], "velocity_n");
+    EXPECT_EQ(rendered["frames"][0]["particles"], 6000);
+    EXPECT_EQ(rendered["overlay"]["slices"], 1);
     const auto type = grid::read_vdb_grid(grid, "mean:type_n");
     for (const float t : type.values) {
         EXPECT_TRUE(t == 0.0f || (t >= 1.0f - 1e-5f && t <= 2.0f + 1e-5f)) << t;

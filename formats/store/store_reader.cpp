@@ -336,7 +336,7 @@ std::shared_ptr<const Store::ChunkIndex> Store::row_ids(std::size_t number) cons
                                       listed, id_blocks, rows));
     }
     auto index = std::make_shared<ChunkIndex>();
-    index->row_ids.resize(rows);
+    resize_large(index->row_ids, rows);
     tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
         const auto& e = entry(c, {BlockKind::row_ids, 0, static_cast<std::uint32_t>(b), ""}, 0);
         const std::size_t n = std::min<std::size_t>(rows, (b + 1) * B) - b * B;
@@ -405,12 +405,13 @@ void Store::read_step_into(std::size_t step, const std::vector<std::string>& att
                 // Every row present and wanted: each block decodes straight into the output,
                 // the row IDs too (from the mapped chunk: no cached copy to copy again).
                 p.time = info.time;
-                p.ids.resize(R);
-                p.position.resize(3 * R);
+                // Huge pages: a fresh process faults these in at a tenth of copying speed.
+                resize_large(p.ids, R);
+                resize_large(p.position, 3 * R);
                 p.attributes.resize(names.size());
                 for (std::size_t a = 0; a < names.size(); ++a) {
-                    p.attributes[a].resize(R *
-                                           static_cast<std::size_t>(columns[a + 1]->components));
+                    resize_large(p.attributes[a],
+                                 R * static_cast<std::size_t>(columns[a + 1]->components));
                 }
                 const std::size_t jobs_per_brick = columns.size() + 1;
                 tbb::parallel_for(std::size_t{0}, bricks * jobs_per_brick, [&](std::size_t job) {

@@ -147,12 +147,8 @@ std::vector<std::string> grid_names(const std::vector<FieldRequest>& fields) {
 namespace granary::continuum {
 namespace {
 
-// Block origins are multiples of 16: 21 bits per axis after the shift.
 std::uint64_t cell_key(const Coord& o) {
-    const auto axis = [](std::int32_t v) {
-        return static_cast<std::uint64_t>(static_cast<std::uint32_t>(v >> kBlockLog2)) & 0x1FFFFF;
-    };
-    return (axis(o[0]) << 42) | (axis(o[1]) << 21) | axis(o[2]);
+    return grid::origin_key(o, kBlockLog2);
 }
 
 // What every block's gather reads: the particles, their channels and weights, the cells.

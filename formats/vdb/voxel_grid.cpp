@@ -12,15 +12,18 @@
 namespace granary::grid {
 namespace {
 
-// Leaf origins are multiples of 8, so 21 bits per axis after the shift hold ±2²³ voxels.
 std::uint64_t pack(const Coord& origin) {
-    const auto axis = [](std::int32_t v) {
-        return static_cast<std::uint64_t>(static_cast<std::uint32_t>(v >> kLeafLog2)) & 0x1FFFFF;
-    };
-    return (axis(origin[0]) << 42) | (axis(origin[1]) << 21) | axis(origin[2]);
+    return origin_key(origin, kLeafLog2);
 }
 
 }  // namespace
+
+std::uint64_t origin_key(const Coord& origin, int log2) {
+    const auto axis = [log2](std::int32_t v) {
+        return static_cast<std::uint64_t>(static_cast<std::uint32_t>(v >> log2)) & 0x1FFFFF;
+    };
+    return (axis(origin[0]) << 42) | (axis(origin[1]) << 21) | axis(origin[2]);
+}
 
 int ActiveMask::count() const {
     int n = 0;

@@ -34,6 +34,10 @@ using Coord = std::array<std::int32_t, 3>;
     return {i & mask, j & mask, k & mask};
 }
 
+/// A hash key of an origin whose coordinates are multiples of 2^log2 (a leaf's, log2 = 3, or a
+/// block of leaves'): 21 bits per axis after the shift, so distinct for |index| < 2^(19 + log2).
+[[nodiscard]] std::uint64_t origin_key(const Coord& origin, int log2);
+
 /// 512 active bits of one leaf; bit n is the voxel at leaf_offset n.
 struct ActiveMask {
     std::array<std::uint64_t, kLeafVoxels / 64> words{};

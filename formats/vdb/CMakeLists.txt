@@ -8,6 +8,6 @@ include(GranaryOpenVDB)
 granary_find_openvdb()
 add_library(granary_vdb vdb_file.cpp)
 target_include_directories(granary_vdb PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(granary_vdb PUBLIC granary_voxel_grid PRIVATE OpenVDB::openvdb fmt::fmt
+target_link_libraries(granary_vdb PUBLIC granary_voxel_grid PRIVATE OpenVDB::openvdb TBB::tbb fmt::fmt
     granary_core)
 granary_target_warnings(granary_vdb)

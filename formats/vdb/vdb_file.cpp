@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <openvdb/io/File.h>
 #include <openvdb/openvdb.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -178,13 +179,16 @@ void write_vdb(const std::filesystem::path& path, const std::vector<VoxelGrid>& 
                const GridFileMetadata& metadata) {
     initialise_openvdb();
     std::set<std::string> names;
-    openvdb::GridPtrVec out;
     for (const auto& g : grids) {
         if (!names.insert(g.name).second) {
             throw ValueError(fmt::format("two grids named '{}' for '{}'", g.name, path.string()));
         }
-        out.push_back(to_vdb_grid(g));
+        g.validate();
     }
+    // Each grid's tree is its own: they are built side by side.
+    openvdb::GridPtrVec out(grids.size());
+    tbb::parallel_for(std::size_t{0}, grids.size(),
+                      [&](std::size_t n) { out[n] = to_vdb_grid(grids[n]); });
     StagedFile staged(path, "vdb", 0);
     staged.close();  // OpenVDB writes the file by name; commit() flushes and renames it
     vdb_call(path, "cannot write OpenVDB file", [&] {

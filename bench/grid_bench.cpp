@@ -205,17 +205,19 @@ struct SpeedResults {
 };
 
 void print_speed_row(const std::string& what, Times t, const std::string& rss,
-                     const std::string& voxels, double vtk_wall) {
-    fmt::print("| {} | {} | {} | {} | {} | {:.1f}x |\n", what, secs(t.wall), secs(t.cpu), rss,
-               voxels, vtk_wall / t.wall);
+                     const std::string& voxels, Times vtk) {
+    fmt::print("| {} | {} | {} | {} | {} | {:.1f}x | {:.1f}x |\n", what, secs(t.wall), secs(t.cpu),
+               rss, voxels, vtk.wall / t.wall, vtk.cpu / t.cpu);
 }
 
 void print_speed_table(const Options& o, const SpeedResults& r) {
     fmt::print("### 10^{:.0f} particles, 10 mm voxels, W = 10 mm cut at 3W\n\n",
                std::log10(static_cast<double>(o.particles)));
-    fmt::print("| what | time | CPU time | peak RSS | voxels computed | VTK's time / this |\n");
-    fmt::print("| --- | ---: | ---: | ---: | ---: | ---: |\n");
-    const double vtk = r.vtk.times.wall;
+    fmt::print(
+        "| what | time | CPU time | peak RSS | voxels computed | VTK's time / this | VTK's "
+        "CPU time / this |\n");
+    fmt::print("| --- | ---: | ---: | ---: | ---: | ---: | ---: |\n");
+    const Times vtk = r.vtk.times;
     auto cli_row = [&](const std::string& what, const CliRun& c) {
         print_speed_row(what, {c.usage.wall, c.usage.cpu}, mib(c.usage.peak_rss_mib),
                         with_commas(c.active_voxels) + " active", vtk);
@@ -383,31 +385,32 @@ void time_window_table(const Options& o, const fs::path& store) {
         kStep);
     fmt::print(
         "| K | time | CPU time | peak RSS | active voxels | time / K | (time / K) / time "
-        "at K = 1 |\n");
-    fmt::print("| ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
-    const double one = runs.front().second.usage.wall;
+        "at K = 1 | (CPU / K) / CPU at K = 1 |\n");
+    fmt::print("| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
+    const ProcessUsage one = runs.front().second.usage;
     for (const auto& [k, r] : runs) {
         const double per = r.usage.wall / static_cast<double>(k);
-        fmt::print("| {} | {} | {} | {} | {} | {} | {:.2f} |\n", k, secs(r.usage.wall),
+        fmt::print("| {} | {} | {} | {} | {} | {} | {:.2f} | {:.2f} |\n", k, secs(r.usage.wall),
                    secs(r.usage.cpu), mib(r.usage.peak_rss_mib), with_commas(r.active_voxels),
-                   secs(per), per / one);
+                   secs(per), per / one.wall, r.usage.cpu / static_cast<double>(k) / one.cpu);
     }
     fmt::print("\nPeak RSS at K = 5 over K = 3: {:.2f}; over K = 1: {:.2f}.\n\n",
                runs[2].second.usage.peak_rss_mib / runs[1].second.usage.peak_rss_mib,
                runs[2].second.usage.peak_rss_mib / runs[0].second.usage.peak_rss_mib);
 }
 
-// --- Peak RSS of --steps over 50 steps against 5 ----------------------------------------------
+// --- Peak RSS of --steps over 50 steps against 5 and 20
+// ----------------------------------------------
 
 void steps_table(const Options& o, const fs::path& store) {
     const auto base = grid_args(kVoxel, kWidth);
     std::vector<std::pair<std::size_t, CliRun>> runs;
-    for (const std::size_t n : {std::size_t{5}, o.walk_steps}) {
+    for (const std::size_t n : {std::size_t{5}, std::size_t{20}, o.walk_steps}) {
         const auto span = fmt::format("0:{}", n - 1);
         runs.emplace_back(n, grid_cli(o, store, {span, with(base, {"--steps", span})}));
     }
     fmt::print(
-        "### --steps over {} steps against 5 ({} particles a step, random walk, 4 default "
+        "### --steps over {} steps against 5 and 20 ({} particles a step, random walk, 4 default "
         "fields, 10 mm voxels)\n\n",
         o.walk_steps, with_commas(o.walk_particles));
     fmt::print("| steps | files | time | time a step | CPU time | peak RSS |\n");
@@ -417,8 +420,11 @@ void steps_table(const Options& o, const fs::path& store) {
                    secs(r.usage.wall / static_cast<double>(n)), secs(r.usage.cpu),
                    mib(r.usage.peak_rss_mib));
     }
-    fmt::print("\nPeak RSS over {} steps / over 5: {:.2f}.\n\n", o.walk_steps,
-               runs[1].second.usage.peak_rss_mib / runs[0].second.usage.peak_rss_mib);
+    fmt::print(
+        "\nPeak RSS over {} steps / over 5: {:.2f}; over {} / over 20: {:.2f} (the store "
+        "holds 16 steps a chunk).\n\n",
+        o.walk_steps, runs[2].second.usage.peak_rss_mib / runs[0].second.usage.peak_rss_mib,
+        o.walk_steps, runs[2].second.usage.peak_rss_mib / runs[1].second.usage.peak_rss_mib);
 }
 
 std::string cpu_model() {

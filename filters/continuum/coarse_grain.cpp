@@ -159,7 +159,8 @@ struct Gather {
     const detail::ChannelLayout* layout = nullptr;
     std::vector<std::vector<float>> columns;  // the given arrays the layout reads, permuted
     CgParticles sorted;                       // views of `columns`
-    std::vector<double> scale;                // per particle: 1/Z, or its discrete renormalisation
+    double inv_z = 0.0;         // 1/Z: every particle's weight factor, unless --conserve
+    std::vector<double> scale;  // with --conserve: each particle's discrete renormalisation
     double h = 0.0;
     double reach = 0.0;
     double inv_two_w2 = 0.0;
@@ -232,6 +233,7 @@ void deposit(const Gather& g, std::size_t i, const Coord& o, double* sums, Block
         axis_weights(g, x[a], w[a]);
     }
     const int channels = C > 0 ? C : g.layout->count;
+    const double particle_scale = g.scale.empty() ? g.inv_z : g.scale[i];
     const double r2 = g.reach * g.reach;
     std::array<double, detail::ChannelLayout::kMaxChannels> q;  // NOLINT: filled next
     detail::channel_row(*g.layout, g.sorted, i, q.data());
@@ -249,7 +251,7 @@ void deposit(const Gather& g, std::size_t i, const Coord& o, double* sums, Block
             if (z0 > z1) {
                 continue;
             }
-            const double wxy = g.scale[i] * w[0].e[ix] * w[1].e[iy];
+            const double wxy = particle_scale * w[0].e[ix] * w[1].e[iy];
             const int row = block_offset(w[0].range[0] + ix, w[1].range[0] + iy, w[2].range[0]);
             // A row of a block is 16 bits of one mask word.
             mask.words[row >> 6] |= ((std::uint64_t{2} << (z1 - z0)) - 1) << ((row + z0) & 63);
@@ -336,14 +338,19 @@ void bin_particles(Gather& g) {
     });
     tbb::parallel_sort(keyed.begin(), keyed.end());
     resize_large(g.order, n);
-    for (std::size_t k = 0; k < n; ++k) {
-        g.order[k] = keyed[k].second;
-        if (k == 0 || keyed[k].first != keyed[k - 1].first) {
-            g.cells.emplace(keyed[k].first, std::pair<std::uint32_t, std::uint32_t>(
-                                                static_cast<std::uint32_t>(k), 0));
-            g.cell_origins.push_back(block_of_particle(g, keyed[k].second));
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 65536), [&](const auto& r) {
+        for (std::size_t k = r.begin(); k < r.end(); ++k) {
+            g.order[k] = keyed[k].second;
         }
-        g.cells[keyed[k].first].second = static_cast<std::uint32_t>(k + 1);
+    });
+    // One hash entry per cell, at the end of its run.
+    for (std::size_t k = 0, first = 0; k < n; ++k) {
+        if (k + 1 == n || keyed[k + 1].first != keyed[k].first) {
+            g.cells.emplace(keyed[k].first, std::pair(static_cast<std::uint32_t>(first),
+                                                      static_cast<std::uint32_t>(k + 1)));
+            g.cell_origins.push_back(block_of_particle(g, keyed[k].second));
+            first = k + 1;
+        }
     }
 }
 
@@ -519,8 +526,9 @@ Gather prepare(const CgParticles& p, const detail::ChannelLayout& layout,
     set_box(g, s);
     bin_particles(g);
     sort_particles(g);
-    assign_large(g.scale, p.count(), 1.0 / s.kernel.normalisation());
+    g.inv_z = 1.0 / s.kernel.normalisation();
     if (s.conserve) {
+        resize_large(g.scale, p.count());
         const double cell = g.h * g.h * g.h;
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, p.count(), 1024), [&](const auto& r) {
             for (std::size_t k = r.begin(); k < r.end(); ++k) {

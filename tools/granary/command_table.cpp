@@ -9,7 +9,8 @@ namespace granary::cli {
 
 const std::vector<Command>& commands() {
     static const std::vector<Command> table{
-        {"generate", "Write a sample DEM run (ribbon-blender, conveyor, spouted-bed, rotating-drum, "
+        {"generate",
+         "Write a sample DEM run (ribbon-blender, conveyor, spouted-bed, rotating-drum, "
          "rigid-rotation, simple-shear) as EnSight",
          &setup_generate},
         {"convert", "Convert an EnSight run into a Granary store (--append for new steps)",

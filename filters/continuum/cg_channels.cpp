@@ -107,16 +107,20 @@ ChannelLayout plan_channels(const std::vector<FieldRequest>& fields, const CgPar
 void channel_row(const ChannelLayout& l, const CgParticles& p, std::size_t i, double* out) {
     const double m = p.mass[i];
     const double r = p.radius[i];
-    if (l.number >= 0)
+    if (l.number >= 0) {
         out[l.number] = 1.0;
-    if (l.mass >= 0)
+    }
+    if (l.mass >= 0) {
         out[l.mass] = m;
-    if (l.volume >= 0)
+    }
+    if (l.volume >= 0) {
         out[l.volume] = 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    }
     if (l.momentum >= 0) {
         const float* v = &p.velocity[3 * i];
-        for (int a = 0; a < 3; ++a)
+        for (int a = 0; a < 3; ++a) {
             out[l.momentum + a] = m * v[a];
+        }
         if (l.energy >= 0) {
             out[l.energy] = m * (double{v[0]} * v[0] + double{v[1]} * v[1] + double{v[2]} * v[2]);
         }
@@ -125,8 +129,9 @@ void channel_row(const ChannelLayout& l, const CgParticles& p, std::size_t i, do
         }
     }
     if (l.spin >= 0) {
-        for (int a = 0; a < 3; ++a)
+        for (int a = 0; a < 3; ++a) {
             out[l.spin + a] = m * p.angular_velocity[3 * i + a];
+        }
     }
     for (const auto& mean : l.means) {
         const auto& attr = p.attributes[mean.attribute];
@@ -170,8 +175,9 @@ double fluctuation(const double* sums, const ChannelLayout& l, int a, int b) {
     const double* p = sums + l.momentum;
     const double raw = sums[l.second_moment + [&] {
         for (int s = 0; s < 6; ++s) {
-            if (kStressAxes[s][0] == a && kStressAxes[s][1] == b)
+            if (kStressAxes[s][0] == a && kStressAxes[s][1] == b) {
                 return s;
+            }
         }
         return 0;
     }()];

@@ -66,7 +66,7 @@ constexpr std::array<FieldName, 9> kFieldNames{{
     {"angular_velocity", Field::angular_velocity},
 }};
 
-std::string trim(std::string s) {
+std::string trim(const std::string& s) {
     const auto a = s.find_first_not_of(" \t");
     const auto b = s.find_last_not_of(" \t");
     return a == std::string::npos ? std::string{} : s.substr(a, b - a + 1);
@@ -82,6 +82,7 @@ FieldRequest parse_field(const std::string& entry) {
         }
     }
     std::vector<std::string> valid;
+    valid.reserve(kFieldNames.size() + 1);
     for (const auto& f : kFieldNames) {
         valid.emplace_back(f.name);
     }
@@ -244,10 +245,12 @@ void deposit(const Gather& g, std::size_t i, const Coord& o, double* sums, Block
             // The z values inside the ball are one run: d² is convex along z.
             int z0 = 0;
             int z1 = nz;
-            while (z0 <= z1 && rxy + w[2].d2[z0] >= r2)
+            while (z0 <= z1 && rxy + w[2].d2[z0] >= r2) {
                 ++z0;
-            while (z1 >= z0 && rxy + w[2].d2[z1] >= r2)
+            }
+            while (z1 >= z0 && rxy + w[2].d2[z1] >= r2) {
                 --z1;
+            }
             if (z0 > z1) {
                 continue;
             }
@@ -499,10 +502,12 @@ void sort_particles(Gather& g) {
     g.sorted.position = permute(g, p.position, 3);
     g.sorted.radius = permute(g, p.radius, 1);
     g.sorted.mass = permute(g, p.mass, 1);
-    if (l.momentum >= 0)
+    if (l.momentum >= 0) {
         g.sorted.velocity = permute(g, p.velocity, 3);
-    if (l.spin >= 0)
+    }
+    if (l.spin >= 0) {
         g.sorted.angular_velocity = permute(g, p.angular_velocity, 3);
+    }
     for (const auto& a : p.attributes) {
         const bool used = std::any_of(l.means.begin(), l.means.end(), [&](const auto& m) {
             return &p.attributes[m.attribute] == &a;
@@ -553,7 +558,8 @@ std::shared_ptr<const grid::LeafTopology> compact(double h, std::vector<Coord>& 
             leaves[kept] = leaves[n];
             masks[kept] = masks[n];
             for (auto& gr : grids) {
-                const auto block = static_cast<std::size_t>(kLeafVoxels * gr.components);
+                const auto block =
+                    static_cast<std::size_t>(kLeafVoxels) * static_cast<std::size_t>(gr.components);
                 std::copy_n(gr.values.begin() + static_cast<std::ptrdiff_t>(n * block), block,
                             gr.values.begin() + static_cast<std::ptrdiff_t>(kept * block));
             }

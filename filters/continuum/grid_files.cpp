@@ -80,8 +80,10 @@ class Stopwatch {
 
 std::vector<std::string> names_of(const std::vector<grid::VoxelGrid>& grids) {
     std::vector<std::string> out;
-    for (const auto& g : grids)
+    out.reserve(grids.size());
+    for (const auto& g : grids) {
         out.push_back(g.name);
+    }
     return out;
 }
 
@@ -109,14 +111,16 @@ class WindowGrids {
         }
         particles_.add(particles);
         if (!fluid.empty()) {
-            if (!fluid_)
+            if (!fluid_) {
                 fluid_.emplace(names_of(fluid), true, fluid.front().voxel_size());
+            }
             fluid_->add(fluid);
         }
     }
     std::vector<grid::VoxelGrid> result() {
-        if (!averaging_)
+        if (!averaging_) {
             return std::move(last_);
+        }
         auto out = particles_.result();
         if (fluid_) {
             auto f = fluid_->result();

@@ -132,8 +132,9 @@ void load_cg_step(const store::Store& store, std::size_t step,
     p.position = out.step.position;
     p.radius = out.radius;
     p.mass = out.mass;
-    if (r.velocity)
+    if (r.velocity) {
         p.velocity = column(store, out, r.names, *r.velocity, 3);
+    }
     if (r.angular_velocity) {
         p.angular_velocity = column(store, out, r.names, *r.angular_velocity, 3);
     }

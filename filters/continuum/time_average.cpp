@@ -56,8 +56,9 @@ void TimeAverage::add(const std::vector<grid::VoxelGrid>& step) {
         throw ValueError("a time window holds at most 65535 steps");
     }
     if (steps_ == 0) {
-        for (std::size_t g = 0; g < step.size(); ++g)
+        for (std::size_t g = 0; g < step.size(); ++g) {
             components_[g] = step[g].components;
+        }
         leaves_.clear();
     }
     const auto& topology = *step.front().topology;
@@ -65,15 +66,17 @@ void TimeAverage::add(const std::vector<grid::VoxelGrid>& step) {
         Leaf& leaf = leaf_at(topology.origins()[n]);
         const auto& mask = topology.masks()[n];
         for (int o = 0; o < grid::kLeafVoxels; ++o) {
-            if (!mask.test(o))
+            if (!mask.test(o)) {
                 continue;
+            }
             leaf.mask.set(o);
             ++leaf.active_steps[o];
             for (std::size_t g = 0; g < step.size(); ++g) {
                 const auto c = static_cast<std::size_t>(components_[g]);
                 const float* v = &step[g].values[(n * grid::kLeafVoxels + o) * c];
-                for (std::size_t k = 0; k < c; ++k)
+                for (std::size_t k = 0; k < c; ++k) {
                     leaf.sums[g][o * c + k] += v[k];
+                }
             }
         }
     }
@@ -111,8 +114,9 @@ std::vector<grid::VoxelGrid> TimeAverage::result() const {
     }
     const auto topology =
         std::make_shared<grid::LeafTopology>(voxel_size_, std::move(origins), std::move(masks));
-    for (auto& g : out)
+    for (auto& g : out) {
         g.topology = topology;
+    }
     return out;
 }
 

@@ -41,13 +41,17 @@ typename GridT::Ptr make_vdb_grid(const VoxelGrid& grid, Value (*value_at)(const
         if (!mask.any()) {
             continue;
         }
+        // Same 8³ layout, offsets and mask bits: the leaf's words and values are copied whole
+        // (an inactive voxel holds the background 0 on both sides).
         auto* leaf = tree.touchLeaf(to_vdb(topology.origins()[n]));
+        auto& active = leaf->getValueMask();
+        for (std::size_t w = 0; w < mask.words.size(); ++w) {
+            active.template getWord<std::uint64_t>(static_cast<openvdb::Index>(w)) = mask.words[w];
+        }
+        Value* values = leaf->buffer().data();
         const float* base = &grid.values[n * kLeafVoxels * stride];
-        for (int o = 0; o < kLeafVoxels; ++o) {
-            if (mask.test(o)) {
-                leaf->setValueOn(static_cast<openvdb::Index>(o),
-                                 value_at(base + static_cast<std::size_t>(o) * stride));
-            }
+        for (std::size_t o = 0; o < static_cast<std::size_t>(kLeafVoxels); ++o) {
+            values[o] = value_at(base + o * stride);
         }
     }
     return out;

@@ -17,3 +17,9 @@ add_dependencies(grid_cli_test granary)
 granary_add_test(voxel_grid_test LABELS unit
     SOURCES formats/voxel_grid_test.cpp
     LIBS granary_voxel_grid granary_core)
+
+# .vdb files: pyopenvdb's read by ours, ours round-trip.
+granary_add_test(vdb_file_test LABELS unit
+    SOURCES formats/vdb_file_test.cpp
+    LIBS granary_vdb granary_voxel_grid granary_test_support fmt::fmt)
+target_compile_definitions(vdb_file_test PRIVATE GRANARY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

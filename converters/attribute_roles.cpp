@@ -23,7 +23,7 @@ std::string plain_name(std::string_view name) {
 }  // namespace
 
 std::optional<AttributeRole> attribute_role(std::string_view name) {
-    static const std::array<std::pair<std::string_view, AttributeRole>, 13> kNames{{
+    static const std::array<std::pair<std::string_view, AttributeRole>, 15> kNames{{
         {"velocity", AttributeRole::velocity},
         {"vel", AttributeRole::velocity},
         {"v", AttributeRole::velocity},
@@ -37,6 +37,8 @@ std::optional<AttributeRole> attribute_role(std::string_view name) {
         {"type", AttributeRole::kind},
         {"material", AttributeRole::kind},
         {"mat", AttributeRole::kind},
+        {"mass", AttributeRole::mass},
+        {"m", AttributeRole::mass},
     }};
     const auto plain = plain_name(name);
     for (const auto& [word, role] : kNames) {

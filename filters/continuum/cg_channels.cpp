@@ -170,18 +170,12 @@ std::vector<grid::VoxelGrid> make_grids(const std::vector<FieldRequest>& fields,
 namespace {
 
 // The fluctuation sums about the local mean velocity: Σ m v′_a v′_b φ = S_ab − p_a p_b / ρ.
-double fluctuation(const double* sums, const ChannelLayout& l, int a, int b) {
+double fluctuation(const double* sums, const ChannelLayout& l, int s) {
     const double rho = sums[l.mass];
     const double* p = sums + l.momentum;
-    const double raw = sums[l.second_moment + [&] {
-        for (int s = 0; s < 6; ++s) {
-            if (kStressAxes[s][0] == a && kStressAxes[s][1] == b) {
-                return s;
-            }
-        }
-        return 0;
-    }()];
-    return rho > 0.0 ? raw - p[a] * p[b] / rho : 0.0;
+    const int a = kStressAxes[s][0];
+    const int b = kStressAxes[s][1];
+    return rho > 0.0 ? sums[l.second_moment + s] - p[a] * p[b] / rho : 0.0;
 }
 
 // Σ m |v′|² φ = Σ m |v|² φ − |p|² / ρ, never below 0 (it is a sum of squares; rounding aside).
@@ -244,8 +238,7 @@ void finish_voxel(const std::vector<FieldRequest>& fields, const ChannelLayout& 
                 break;
             case Field::kinetic_stress:
                 for (int s = 0; s < 6; ++s) {
-                    grids[g + s].values[voxel] = static_cast<float>(
-                        fluctuation(sums, l, kStressAxes[s][0], kStressAxes[s][1]));
+                    grids[g + s].values[voxel] = static_cast<float>(fluctuation(sums, l, s));
                 }
                 g += 5;
                 break;

@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <cctype>
 #include <numbers>
 
 #include "core/error.h"
@@ -15,21 +14,6 @@ namespace {
 using convert::AttributeRole;
 using filters::attribute_with_role;
 using filters::size_attribute;
-
-std::string lower(std::string s) {
-    std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
-    return s;
-}
-
-std::optional<std::string> mass_attribute(const store::Store& store) {
-    for (const auto& name : store.attribute_names({})) {
-        const auto l = lower(name);
-        if (l == "mass" || l == "mass_n" || l == "m") {
-            return name;
-        }
-    }
-    return std::nullopt;
-}
 
 const store::AttributeInfo& info(const store::Store& store, const std::string& name) {
     for (const auto& a : store.manifest().attributes) {
@@ -54,18 +38,23 @@ bool needs(const std::vector<FieldRequest>& fields, std::initializer_list<Field>
     });
 }
 
-Reads plan_reads(const store::Store& store, const std::vector<FieldRequest>& fields) {
-    const auto size = size_attribute(store);
+// The attribute that sizes the particles; the coarse-graining cannot go without.
+filters::SizeAttribute required_size(const store::Store& store) {
+    auto size = size_attribute(store);
     if (!size) {
         throw ValueError(
             fmt::format("'{}' has no radius or diameter attribute; the coarse-"
                         "graining needs particle sizes",
                         store.path().string()));
     }
+    return std::move(*size);
+}
+
+Reads plan_reads(const store::Store& store, const std::vector<FieldRequest>& fields) {
     Reads r;
-    r.size = *size;
-    r.names.push_back(size->name);
-    if ((r.mass = mass_attribute(store))) {
+    r.size = required_size(store);
+    r.names.push_back(r.size.name);
+    if ((r.mass = attribute_with_role(store, AttributeRole::mass))) {
         r.names.push_back(*r.mass);
     }
     using F = Field;
@@ -103,10 +92,6 @@ std::span<const float> column(const store::Store& store, const CgStep& s,
 }
 
 }  // namespace
-
-bool has_mass_attribute(const store::Store& store) {
-    return mass_attribute(store).has_value();
-}
 
 void load_cg_step(const store::Store& store, std::size_t step,
                   const std::vector<FieldRequest>& fields, const CgReadOptions& options,
@@ -147,14 +132,15 @@ void load_cg_step(const store::Store& store, std::size_t step,
 }
 
 double median_diameter(const store::Store& store, std::size_t step) {
-    CgStep s;
-    load_cg_step(store, step, {{.field = Field::solid_fraction, .attribute = {}}}, {}, s);
-    if (s.radius.empty()) {
+    const auto size = required_size(store);
+    std::vector<float> radius;
+    filters::radii_from(size, store.read_step(step, {size.name}).attributes.front(), radius);
+    if (radius.empty()) {
         throw ValueError(
             fmt::format("step {} of '{}' has no particles", step, store.path().string()));
     }
-    auto mid = s.radius.begin() + static_cast<std::ptrdiff_t>(s.radius.size() / 2);
-    std::nth_element(s.radius.begin(), mid, s.radius.end());
+    auto mid = radius.begin() + static_cast<std::ptrdiff_t>(radius.size() / 2);
+    std::nth_element(radius.begin(), mid, radius.end());
     return 2.0 * *mid;
 }
 

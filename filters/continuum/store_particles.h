@@ -39,7 +39,4 @@ void load_cg_step(const store::Store& store, std::size_t step,
 /// The median particle diameter at `step` (for the default kernel width).
 double median_diameter(const store::Store& store, std::size_t step);
 
-/// Whether the store has an attribute that a mass can be read from.
-bool has_mass_attribute(const store::Store& store);
-
 }  // namespace granary::continuum

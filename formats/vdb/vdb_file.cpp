@@ -64,8 +64,8 @@ openvdb::Vec3s vector_at(const float* v) {
     return {v[0], v[1], v[2]};
 }
 
+// `grid` is validated by the caller.
 openvdb::GridBase::Ptr to_vdb_grid(const VoxelGrid& grid) {
-    grid.validate();
     if (grid.components == 1) {
         auto g = make_vdb_grid<openvdb::FloatGrid>(grid, &scalar_at);
         g->setGridClass(openvdb::GRID_FOG_VOLUME);

@@ -44,6 +44,7 @@ include(${CMAKE_CURRENT_LIST_DIR}/continuum/fluid.cmake OPTIONAL)
 add_library(granary_continuum_overlay render/continuum_overlay.cpp)
 target_include_directories(granary_continuum_overlay PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(granary_continuum_overlay PUBLIC granary_scene
-    PRIVATE granary_continuum_geometry granary_vdb granary_vtp_reader granary_store_scene fmt::fmt
+    PRIVATE granary_continuum_geometry granary_vdb granary_vtp_reader granary_store_scene
+    granary_store_view fmt::fmt
     granary_core)
 granary_target_warnings(granary_continuum_overlay)

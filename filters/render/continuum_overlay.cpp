@@ -13,6 +13,7 @@
 #include "filters/continuum/grid_slice.h"
 #include "filters/continuum/isosurface.h"
 #include "filters/render/store_scene.h"
+#include "filters/render/store_view.h"
 #include "formats/vdb/vdb_file.h"
 #include "formats/vtk_xml/vtp_polyline_reader.h"
 #include "scene/colormap.h"
@@ -156,22 +157,7 @@ std::string streamline_array(const OverlayOptions& o) {
 render::TubeSet streamline_tubes(const OverlayOptions& o, float radius) {
     const auto array = streamline_array(o);
     const auto lines = vtk_xml::read_vtp_polylines(o.streamlines, array);
-    render::TubeSet t;
-    t.name = "streamlines";
-    t.radius = radius;
-    t.points.resize(lines.xyz.size() / 3);
-    for (std::size_t i = 0; i < t.points.size(); ++i) {
-        t.points[i] = {lines.xyz[3 * i], lines.xyz[3 * i + 1], lines.xyz[3 * i + 2]};
-    }
-    t.line_starts = lines.line_starts;
-    if (!lines.values.empty()) {
-        t.coloring.scalar = lines.values;
-        const auto range = finite_range(lines.values);
-        t.coloring.mapping = {"plasma", range.first, range.second};
-    } else {
-        t.coloring.color = {0.9f, 0.25f, 0.1f};
-    }
-    return t;
+    return polyline_tubes(lines, "streamlines", radius);
 }
 
 }  // namespace

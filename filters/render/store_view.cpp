@@ -84,19 +84,15 @@ float half_median_particle_radius(const render::Scene& scene) {
     return 0.5f * *middle;
 }
 
-render::TubeSet pathline_tubes(const vtk_xml::Polylines& lines, const render::Scene& scene,
-                               float radius) {
+render::TubeSet polyline_tubes(const vtk_xml::Polylines& lines, std::string name, float radius) {
     render::TubeSet tubes;
-    tubes.name = "pathlines";
+    tubes.name = std::move(name);
+    tubes.radius = radius;
     tubes.points.resize(lines.xyz.size() / 3);
     for (std::size_t i = 0; i < tubes.points.size(); ++i) {
         tubes.points[i] = {lines.xyz[3 * i], lines.xyz[3 * i + 1], lines.xyz[3 * i + 2]};
     }
     tubes.line_starts = lines.line_starts;
-    if (radius <= 0.0f) {
-        radius = half_median_particle_radius(scene);
-    }
-    tubes.radius = radius > 0.0f ? radius : 0.002f * scene.bounds().diagonal();
     if (!lines.values.empty()) {
         tubes.coloring.scalar = lines.values;
         const auto range = finite_range(lines.values);
@@ -105,6 +101,15 @@ render::TubeSet pathline_tubes(const vtk_xml::Polylines& lines, const render::Sc
         tubes.coloring.color = {0.9f, 0.25f, 0.1f};
     }
     return tubes;
+}
+
+render::TubeSet pathline_tubes(const vtk_xml::Polylines& lines, const render::Scene& scene,
+                               float radius) {
+    if (radius <= 0.0f) {
+        radius = half_median_particle_radius(scene);
+    }
+    return polyline_tubes(lines, "pathlines",
+                          radius > 0.0f ? radius : 0.002f * scene.bounds().diagonal());
 }
 
 StoreView::StoreView(const store::Store& store, const ViewOptions& options, std::size_t first,

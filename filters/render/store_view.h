@@ -49,8 +49,11 @@ render::Camera choose_camera(const std::string& camera_file, const render::Bound
 /// Half the median radius of the scene's first particle batch; 0 without particles.
 float half_median_particle_radius(const render::Scene& scene);
 
-/// `lines` as tubes of `radius` (0: the default above), coloured by their values (plasma over
-/// their range) or, without values, one orange.
+/// `lines` as tubes named `name` of `radius`, coloured by their values (plasma over their
+/// range) or, without values, one orange: pathlines and streamlines alike.
+render::TubeSet polyline_tubes(const vtk_xml::Polylines& lines, std::string name, float radius);
+
+/// `lines` as pathline tubes of `radius` (0: the default above).
 render::TubeSet pathline_tubes(const vtk_xml::Polylines& lines, const render::Scene& scene,
                                float radius);
 

@@ -13,6 +13,7 @@
 #include "converters/step_reader.h"
 #include "core/error.h"
 #include "core/log.h"
+#include "core/pipeline_failure.h"
 #include "core/progress.h"
 #include "formats/ensight/ensight_run.h"
 #include "formats/store/store_reader.h"
@@ -205,8 +206,9 @@ void write_steps(const EnsightRun& run, StepReader& reader, store::StoreWriter& 
     ChunkSink sink(writer, run.step_count() - 1);
     std::size_t next_step = first_step;
     using T = std::shared_ptr<StepToken>;
+    PipelineFailure failure;  // a throwing stage would cut short the others' nested loops
     auto read = [&](tbb::flow_control& fc) -> T {
-        if (next_step >= run.step_count()) {
+        if (next_step >= run.step_count() || failure.failed()) {
             fc.stop();
             return nullptr;
         }
@@ -215,28 +217,41 @@ void write_steps(const EnsightRun& run, StepReader& reader, store::StoreWriter& 
         t->content = pool.take();
         // The first step of an appended run stores its topology again: the previous one is
         // not re-read.
-        reader.next_into(t->step, *t->content, t->topology_here);
+        failure.run([&] { reader.next_into(t->step, *t->content, t->topology_here); });
+        if (failure.failed()) {
+            fc.stop();
+            return nullptr;
+        }
         return t;
     };
     auto build = [&](T t) {
-        sink.add(*t);
+        if (!t || failure.failed()) {
+            return t;
+        }
+        failure.run([&] { sink.add(*t); });
         summary.particles_written += t->content->particles.count();
         pool.give(std::move(t->content));
         return t;
     };
     auto commit = [&](const T& t) {
-        ++summary.steps_written;
-        if (t->built) {
-            ++summary.chunks_written;
-            writer.commit(std::move(*t->built));
+        if (!t || failure.failed()) {
+            return;
         }
-        bar.advance(1);
+        failure.run([&] {
+            ++summary.steps_written;
+            if (t->built) {
+                ++summary.chunks_written;
+                writer.commit(std::move(*t->built));
+            }
+            bar.advance(1);
+        });
     };
     tbb::parallel_pipeline(
         std::max<std::size_t>(2, o.steps_in_flight),
         tbb::make_filter<void, T>(tbb::filter_mode::serial_in_order, read) &
             tbb::make_filter<T, T>(tbb::filter_mode::serial_in_order, build) &
             tbb::make_filter<T, void>(tbb::filter_mode::serial_in_order, commit));
+    failure.rethrow();
     bar.finish();
 }
 

@@ -11,6 +11,7 @@ add_library(granary_core
     edit_distance.cpp
     morton_order.cpp
     huge_pages.cpp
+    pipeline_failure.cpp
 )
 add_library(granary::core ALIAS granary_core)
 target_include_directories(granary_core PUBLIC ${PROJECT_SOURCE_DIR})

@@ -30,8 +30,8 @@ granary_target_warnings(granary_test_support)
 
 granary_add_test(core_test LABELS unit
     SOURCES core/error_test.cpp core/staged_directory_test.cpp core/edit_distance_test.cpp
-        core/file_output_test.cpp core/morton_order_test.cpp
-    LIBS granary_core glm::glm)
+        core/file_output_test.cpp core/morton_order_test.cpp core/pipeline_failure_test.cpp
+    LIBS granary_core glm::glm TBB::tbb)
 granary_add_test(ensight_writer_test LABELS unit
     SOURCES formats/ensight_writer_test.cpp
     LIBS granary_formats granary_test_support)

@@ -221,6 +221,42 @@ bool block_ranges(const Gather& g, const float* x, const Coord& o,
     return true;
 }
 
+// The voxels of one axis range whose d² is below a bound: a run, contiguous around the voxel
+// nearest the particle (d² is convex along the axis). Counting, on each side of that voxel,
+// the d² below the bound finds the run's ends without a branch, where walking in from the
+// range's ends mispredicts at every row. A voxel is in the ball when d²x + d²y + d²z < r², taken
+// as d²z < (r² − d²x) − d²y in this order by the deposit and by --conserve's weight sums alike.
+template <int N>
+class AxisRuns {
+  public:
+    explicit AxisRuns(const AxisWeights<N>& w) : last_(w.range[1] - w.range[0]), d2_(w.d2) {
+        for (int t = 1; t <= last_; ++t) {
+            nearest_ = w.d2[t] < w.d2[nearest_] ? t : nearest_;
+        }
+    }
+
+    /// The run [first, last] of voxels with d² < `bound` (first > last: none).
+    [[nodiscard]] std::array<int, 2> run(double bound) const {
+        if (!(d2_[nearest_] < bound)) {
+            return {1, 0};
+        }
+        int lower = 0;
+        for (int t = 0; t < nearest_; ++t) {
+            lower += d2_[t] < bound ? 1 : 0;
+        }
+        int upper = 0;
+        for (int t = nearest_ + 1; t <= last_; ++t) {
+            upper += d2_[t] < bound ? 1 : 0;
+        }
+        return {nearest_ - lower, nearest_ + upper};
+    }
+
+  private:
+    int last_;
+    int nearest_ = 0;
+    std::array<double, N> d2_;
+};
+
 // Adds particle i's weighted channels (C of them) to the voxels of the block at `o` within
 // its cut-off ball. C is a template argument so the channel loop unrolls.
 template <int C>
@@ -238,31 +274,35 @@ void deposit(const Gather& g, std::size_t i, const Coord& o, double* sums, Block
     const double r2 = g.reach * g.reach;
     std::array<double, detail::ChannelLayout::kMaxChannels> q;  // NOLINT: filled next
     detail::channel_row(*g.layout, g.sorted, i, q.data());
+    // The channels times each z factor, voxel after voxel as the sums hold them: a row's run
+    // is then one multiply-add over contiguous values.
     const int nz = w[2].range[1] - w[2].range[0];
+    std::array<double, kBlockDim * detail::ChannelLayout::kMaxChannels> pz;  // NOLINT: filled
+    for (int t = 0; t <= nz; ++t) {
+        const double e = particle_scale * w[2].e[t];
+        for (int c = 0; c < channels; ++c) {
+            pz[t * channels + c] = e * q[c];
+        }
+    }
+    const AxisRuns ys(w[1]);
+    const AxisRuns zs(w[2]);
     for (int ix = 0; ix <= w[0].range[1] - w[0].range[0]; ++ix) {
-        for (int iy = 0; iy <= w[1].range[1] - w[1].range[0]; ++iy) {
-            const double rxy = w[0].d2[ix] + w[1].d2[iy];
-            // The z values inside the ball are one run: d² is convex along z.
-            int z0 = 0;
-            int z1 = nz;
-            while (z0 <= z1 && rxy + w[2].d2[z0] >= r2) {
-                ++z0;
-            }
-            while (z1 >= z0 && rxy + w[2].d2[z1] >= r2) {
-                --z1;
-            }
+        const double rest_x = r2 - w[0].d2[ix];
+        const auto [y0, y1] = ys.run(rest_x);
+        for (int iy = y0; iy <= y1; ++iy) {
+            const auto [z0, z1] = zs.run(rest_x - w[1].d2[iy]);
             if (z0 > z1) {
                 continue;
             }
-            const double wxy = particle_scale * w[0].e[ix] * w[1].e[iy];
+            const double wxy = w[0].e[ix] * w[1].e[iy];
             const int row = block_offset(w[0].range[0] + ix, w[1].range[0] + iy, w[2].range[0]);
             // A row of a block is 16 bits of one mask word.
             mask.words[row >> 6] |= ((std::uint64_t{2} << (z1 - z0)) - 1) << ((row + z0) & 63);
-            for (int iz = z0; iz <= z1; ++iz) {
-                const double weight = wxy * w[2].e[iz];
-                double* s = sums + static_cast<std::size_t>(row + iz) * channels;
+            double* s = sums + static_cast<std::size_t>(row + z0) * channels;
+            const double* p = pz.data() + static_cast<std::ptrdiff_t>(z0) * channels;
+            for (int t = 0; t <= z1 - z0; ++t) {
                 for (int c = 0; c < channels; ++c) {
-                    s[c] += weight * q[c];
+                    s[t * channels + c] += wxy * p[t * channels + c];
                 }
             }
         }
@@ -294,12 +334,15 @@ double discrete_weight(const Gather& g, std::size_t i) {
     }
     double sum = 0.0;
     const double r2 = g.reach * g.reach;
+    const AxisRuns ys(w[1]);
+    const AxisRuns zs(w[2]);
     for (int ix = 0; ix <= w[0].range[1] - w[0].range[0]; ++ix) {
-        for (int iy = 0; iy <= w[1].range[1] - w[1].range[0]; ++iy) {
-            for (int iz = 0; iz <= w[2].range[1] - w[2].range[0]; ++iz) {
-                if (w[0].d2[ix] + w[1].d2[iy] + w[2].d2[iz] < r2) {
-                    sum += w[0].e[ix] * w[1].e[iy] * w[2].e[iz];
-                }
+        const double rest_x = r2 - w[0].d2[ix];
+        const auto [y0, y1] = ys.run(rest_x);
+        for (int iy = y0; iy <= y1; ++iy) {
+            const auto [z0, z1] = zs.run(rest_x - w[1].d2[iy]);
+            for (int iz = z0; iz <= z1; ++iz) {
+                sum += w[0].e[ix] * w[1].e[iy] * w[2].e[iz];
             }
         }
     }

@@ -1,5 +1,6 @@
 # Coarse-graining of particles onto voxel grids (plain C++ and TBB; no OpenVDB).
 add_library(granary_coarse_grain ${CMAKE_CURRENT_LIST_DIR}/coarse_grain.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/cg_reach.cpp
     ${CMAKE_CURRENT_LIST_DIR}/cg_channels.cpp
     ${CMAKE_CURRENT_LIST_DIR}/time_average.cpp)
 target_include_directories(granary_coarse_grain PUBLIC ${PROJECT_SOURCE_DIR})

@@ -21,6 +21,7 @@
 #include "core/error.h"
 #include "core/huge_pages.h"
 #include "filters/continuum/cg_channels.h"
+#include "filters/continuum/cg_reach.h"
 
 namespace granary::continuum {
 namespace {
@@ -171,16 +172,7 @@ struct Gather {
     int reach_blocks = 1;
     std::vector<std::uint32_t> order;  // input index of each particle in cell order
     std::unordered_map<std::uint64_t, std::pair<std::uint32_t, std::uint32_t>> cells;
-    std::vector<Coord> cell_origins;
 };
-
-// The voxel index range a particle reaches along one axis, clipped to [lo, hi].
-std::array<std::int32_t, 2> reach_range(const Gather& g, double x, std::int32_t lo,
-                                        std::int32_t hi) {
-    const auto first = static_cast<std::int32_t>(std::ceil((x - g.reach) / g.h));
-    const auto last = static_cast<std::int32_t>(std::floor((x + g.reach) / g.h));
-    return {std::max(first, lo), std::min(last, hi)};
-}
 
 // One particle's weights along one axis over at most `N` voxels: squared distance and Gaussian
 // factor per voxel. Left uninitialised: only range[0] … range[1] are written and read.
@@ -212,7 +204,7 @@ void axis_weights(const Gather& g, double x, AxisWeights<N>& w) {
 bool block_ranges(const Gather& g, const float* x, const Coord& o,
                   std::array<AxisWeights<kBlockDim>, 3>& w) {
     for (int a = 0; a < 3; ++a) {
-        w[a].range = reach_range(g, x[a], std::max(o[a], g.box_lo[a]),
+        w[a].range = detail::reach_range(x[a], g.reach, g.h, std::max(o[a], g.box_lo[a]),
                                  std::min(o[a] + kBlockDim - 1, g.box_hi[a]));
         if (w[a].range[0] > w[a].range[1]) {
             return false;
@@ -326,7 +318,7 @@ double discrete_weight(const Gather& g, std::size_t i) {
     std::array<AxisWeights<64>, 3> w;  // NOLINT(cppcoreguidelines-pro-type-member-init)
     for (int a = 0; a < 3; ++a) {
         const double x = g.sorted.position[3 * i + a];
-        w[a].range = reach_range(g, x, -kUnbounded, kUnbounded);
+        w[a].range = detail::reach_range(x, g.reach, g.h, -kUnbounded, kUnbounded);
         if (w[a].range[1] - w[a].range[0] >= 64) {
             throw ValueError("the cut-off reaches more than 64 voxels: raise the voxel size");
         }
@@ -367,7 +359,7 @@ Coord block_of_particle(const Gather& g, std::size_t i) {
                             "(±{} voxels of {} m): raise the voxel size",
                             i, g.particles->position[3 * i + a], kMaxIndex, g.h));
         }
-        v[a] = static_cast<std::int32_t>(std::lround(u));
+        v[a] = grid::nearest_index(u);
     }
     return block_origin(v[0], v[1], v[2]);
 }
@@ -394,40 +386,37 @@ void bin_particles(Gather& g) {
         if (k + 1 == n || keyed[k + 1].first != keyed[k].first) {
             g.cells.emplace(keyed[k].first, std::pair(static_cast<std::uint32_t>(first),
                                                       static_cast<std::uint32_t>(k + 1)));
-            g.cell_origins.push_back(block_of_particle(g, keyed[k].second));
             first = k + 1;
         }
     }
 }
 
-bool block_meets_box(const Gather& g, const Coord& o) {
-    for (int a = 0; a < 3; ++a) {
-        if (o[a] + kBlockDim - 1 < g.box_lo[a] || o[a] > g.box_hi[a]) {
-            return false;
-        }
-    }
-    return true;
-}
+// The leaves the particles reach, grouped by block: [first, last) of `leaves` for each block.
+struct ReachedBlocks {
+    std::vector<Coord> leaves;
+    std::vector<Coord> origins;
+    std::vector<std::pair<std::size_t, std::size_t>> ranges;
+};
 
-// Every block within reach of an occupied cell (and meeting the box), sorted.
-std::vector<Coord> candidate_blocks(const Gather& g) {
-    std::vector<Coord> out;
-    const int l = g.reach_blocks;
-    for (const auto& c : g.cell_origins) {
-        for (int dx = -l; dx <= l; ++dx) {
-            for (int dy = -l; dy <= l; ++dy) {
-                for (int dz = -l; dz <= l; ++dz) {
-                    const Coord o{c[0] + dx * kBlockDim, c[1] + dy * kBlockDim,
-                                  c[2] + dz * kBlockDim};
-                    if (block_meets_box(g, o)) {
-                        out.push_back(o);
-                    }
-                }
-            }
-        }
+ReachedBlocks reached_blocks(const Gather& g) {
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> cells;
+    cells.reserve(g.cells.size());
+    for (const auto& [key, range] : g.cells) {
+        cells.push_back(range);
     }
-    tbb::parallel_sort(out.begin(), out.end());
-    out.erase(std::unique(out.begin(), out.end()), out.end());
+    ReachedBlocks out;
+    out.leaves = detail::reached_leaves(
+        g.sorted.position, cells,
+        {.voxel_size = g.h, .reach = g.reach, .box_lo = g.box_lo, .box_hi = g.box_hi});
+    for (std::size_t n = 0; n < out.leaves.size(); ++n) {
+        const auto& l = out.leaves[n];
+        const Coord o = block_origin(l[0], l[1], l[2]);
+        if (out.origins.empty() || out.origins.back() != o) {
+            out.origins.push_back(o);
+            out.ranges.emplace_back(n, n);
+        }
+        out.ranges.back().second = n + 1;
+    }
     return out;
 }
 
@@ -588,7 +577,8 @@ Gather prepare(const CgParticles& p, const detail::ChannelLayout& layout,
     return g;
 }
 
-// Drops the leaves no voxel of which is active, moving the values of the others down.
+// Drops the leaves no voxel of which is active (reached_leaves keeps a leaf whose nearest
+// voxel centre is within the reach by a rounding), moving the values of the others down.
 std::shared_ptr<const grid::LeafTopology> compact(double h, std::vector<Coord>& leaves,
                                                   std::vector<grid::ActiveMask>& masks,
                                                   std::vector<grid::VoxelGrid>& grids) {
@@ -612,8 +602,8 @@ std::shared_ptr<const grid::LeafTopology> compact(double h, std::vector<Coord>& 
     leaves.resize(kept);
     masks.resize(kept);
     for (auto& gr : grids) {
+        // Not shrunk: a copy into a fresh array would cost more than the few dropped leaves.
         gr.values.resize(kept * kLeafVoxels * static_cast<std::size_t>(gr.components));
-        gr.values.shrink_to_fit();
     }
     return std::make_shared<grid::LeafTopology>(h, std::move(leaves), std::move(masks));
 }
@@ -642,9 +632,8 @@ std::vector<grid::VoxelGrid> coarse_grain(const CgParticles& particles,
     check_settings(particles, settings);
     const auto layout = detail::plan_channels(fields, particles);
     const Gather g = prepare(particles, layout, settings);
-    const auto blocks = candidate_blocks(g);
-    constexpr int kLeavesPerBlock = 8;
-    std::vector<Coord> leaves(blocks.size() * kLeavesPerBlock);
+    auto reached = reached_blocks(g);
+    auto& leaves = reached.leaves;
     std::vector<grid::ActiveMask> masks(leaves.size());
     auto grids = detail::make_grids(fields, particles, leaves.size());
     // One block's sums per thread, reused: a fresh 200 kB buffer per task would be fresh pages
@@ -652,18 +641,12 @@ std::vector<grid::VoxelGrid> coarse_grain(const CgParticles& particles,
     // filling them.
     tbb::enumerable_thread_specific<std::vector<double>> scratch(
         static_cast<std::size_t>(kBlockVoxels) * layout.count);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks.size(), 1), [&](const auto& r) {
+    tbb::parallel_for(std::size_t{0}, reached.origins.size(), [&](std::size_t b) {
         auto& sums = scratch.local();
         BlockMask block_mask;
-        for (std::size_t b = r.begin(); b < r.end(); ++b) {
-            gather_block(g, blocks[b], sums, block_mask);
-            for (int sub = 0; sub < kLeavesPerBlock; ++sub) {
-                const std::size_t n = b * kLeavesPerBlock + static_cast<std::size_t>(sub);
-                leaves[n] = {blocks[b][0] + ((sub >> 2) & 1) * kLeafDim,
-                             blocks[b][1] + ((sub >> 1) & 1) * kLeafDim,
-                             blocks[b][2] + (sub & 1) * kLeafDim};
-                finish_leaf(fields, layout, leaves[n], sums, block_mask, n, masks[n], grids);
-            }
+        gather_block(g, reached.origins[b], sums, block_mask);
+        for (auto n = reached.ranges[b].first; n < reached.ranges[b].second; ++n) {
+            finish_leaf(fields, layout, leaves[n], sums, block_mask, n, masks[n], grids);
         }
     });
     const auto topology = compact(settings.voxel_size, leaves, masks, grids);

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <filesystem>
 #include <iterator>
+#include <optional>
 
 #include "core/error.h"
 #include "core/log.h"
@@ -136,6 +137,26 @@ class WindowGrids {
     std::vector<grid::VoxelGrid> last_;
 };
 
+// Whether the store's decoded columns of step `s` help the read that follows, of `next`: only
+// a later step of the same chunk decodes on from them. Otherwise their memory is worth more to
+// the coarse-graining (a fresh page costs a fault; a heap page freed is reused).
+bool decoded_help(const store::Store& store, std::size_t s, std::optional<std::size_t> next) {
+    const auto& steps = store.manifest().steps;
+    return next && *next > s && steps.at(*next).chunk == steps.at(s).chunk;
+}
+
+// The step read after step `s` of output `k`'s window, if any.
+std::optional<std::size_t> read_after(const store::Store& store, const GridRunRequest& r,
+                                      std::size_t k, std::size_t s, std::size_t last) {
+    if (s < last) {
+        return s + 1;
+    }
+    if (k + 1 < r.outputs.size()) {
+        return window_around(r.outputs[k + 1].first, r.time_window, store.step_count()).first;
+    }
+    return std::nullopt;
+}
+
 }  // namespace
 
 std::vector<GridFileSummary> write_grid_files(const store::Store& store,
@@ -145,7 +166,8 @@ std::vector<GridFileSummary> write_grid_files(const store::Store& store,
                              .box = read_box(request.settings)};
     std::vector<GridFileSummary> out;
     CgStep loaded;
-    for (const auto& [step, file] : request.outputs) {
+    for (std::size_t k = 0; k < request.outputs.size(); ++k) {
+        const auto& [step, file] = request.outputs[k];
         GridFileSummary f;
         f.step = step;
         f.time = store.manifest().steps.at(step).time;
@@ -158,6 +180,9 @@ std::vector<GridFileSummary> write_grid_files(const store::Store& store,
                 fmt::format("coarse-graining step {} of '{}'", s, store.path().string()), [&] {
                     Stopwatch clock;
                     load_cg_step(store, s, request.fields, read, loaded);
+                    if (!decoded_help(store, s, read_after(store, request, k, s, f.last_step))) {
+                        store.release_decoded();
+                    }
                     f.read_seconds += clock.lap();
                     window.add(coarse_grain(loaded.particles, request.fields, request.settings),
                                fluid_grids(store, s, request));
@@ -170,8 +195,12 @@ std::vector<GridFileSummary> write_grid_files(const store::Store& store,
         f.grids = names_of(grids);
         f.active_voxels = grids.empty() ? 0 : grids.front().topology->active_voxel_count();
         f.leaves = grids.empty() ? 0 : grids.front().topology->leaf_count();
+        const auto metadata = file_metadata(store, request, f, loaded.mass_from_density);
+        if (k + 1 == request.outputs.size()) {
+            loaded = CgStep{};  // its memory is the trees' to reuse
+        }
         Stopwatch clock;
-        grid::write_vdb(file, grids, file_metadata(store, request, f, loaded.mass_from_density));
+        grid::write_vdb(file, grids, metadata);
         f.write_seconds = clock.lap();
         out.push_back(std::move(f));
     }

@@ -94,6 +94,11 @@ void BrickColumns::advance(std::size_t a) {
     std::swap(c.before, c.now);
     std::swap(c.now, c.next);
     c.step = step;
+    // Only `now` and `before` are kept. The third buffer and the stored bytes go back to the
+    // heap, where the next block's decode reuses them: kept, a chunk's bricks would hold three
+    // decoded copies of a step and one stored, every page of them first touched (a fault each).
+    c.next = {};
+    c.stored = {};
 }
 
 bool has_predicted_blocks(const ChunkReader& chunk) {

@@ -31,7 +31,7 @@ class BrickColumns {
         std::int64_t step = -1;         // the step `now` holds; -1 none
         std::vector<float> now;         // values at `step`
         std::vector<float> before;      // values at `step` - 1 (when step > 0)
-        std::vector<float> next;        // scratch for the step being decoded
+        std::vector<float> next;        // the step being decoded (freed after)
         std::vector<std::byte> stored;  // its stored bytes (each column its own: a position's
                                         // decode reads the velocity's first)
     };

@@ -269,6 +269,14 @@ std::shared_ptr<Store::ColumnCache> Store::column_cache(
     return cache;
 }
 
+void Store::release_decoded() const {
+    std::shared_ptr<ColumnCache> dropped;
+    {
+        std::lock_guard lock(mutex_);
+        dropped = std::move(last_columns_);
+    }
+}
+
 void Store::read_column(ColumnCache& cache, std::size_t attribute, std::uint32_t step,
                         std::uint32_t brick, std::span<float> out,
                         std::span<const std::uint32_t> rows) const {

@@ -63,6 +63,10 @@ class Store {
     /// Every distinct particle ID present in steps [first, last], ascending.
     [[nodiscard]] std::vector<std::uint64_t> particle_ids(std::size_t first,
                                                           std::size_t last) const;
+    /// Drops the columns kept decoded for a later read of the same chunk (a predicted chunk's
+    /// steps decode one from the other): their memory goes back to the heap for other work,
+    /// and a later read of the chunk decodes again from its first step.
+    void release_decoded() const;
     /// The parts at `step` (coordinates, elements, variables), empty without parts.
     [[nodiscard]] std::vector<PartStep> read_parts(std::size_t step) const;
 

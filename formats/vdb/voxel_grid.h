@@ -34,6 +34,21 @@ using Coord = std::array<std::int32_t, 3>;
     return {i & mask, j & mask, k & mask};
 }
 
+/// floor(v), ceil(v) and the nearest integer (halves up) of a voxel coordinate, |v| < 2³¹,
+/// without a library call: std::floor and friends are calls on x86-64 without SSE4.1, and the
+/// coarse-graining takes several per particle and block.
+[[nodiscard]] constexpr std::int32_t floor_index(double v) {
+    const auto t = static_cast<std::int32_t>(v);
+    return t - (v < t ? 1 : 0);
+}
+[[nodiscard]] constexpr std::int32_t ceil_index(double v) {
+    const auto t = static_cast<std::int32_t>(v);
+    return t + (v > t ? 1 : 0);
+}
+[[nodiscard]] constexpr std::int32_t nearest_index(double v) {
+    return floor_index(v + 0.5);
+}
+
 /// A hash key of an origin whose coordinates are multiples of 2^log2 (a leaf's, log2 = 3, or a
 /// block of leaves'): 21 bits per axis after the shift, so distinct for |index| < 2^(19 + log2).
 [[nodiscard]] std::uint64_t origin_key(const Coord& origin, int log2);

@@ -49,8 +49,16 @@ std::size_t find_attribute(const CgParticles& particles, const std::string& name
 
 }  // namespace
 
+bool needs_mass(const std::vector<FieldRequest>& fields) {
+    return std::any_of(fields.begin(), fields.end(), [](const FieldRequest& f) {
+        return needs_velocity(f.field) || f.field == Field::mean_attribute ||
+               f.field == Field::angular_velocity || f.field == Field::density;
+    });
+}
+
 ChannelLayout plan_channels(const std::vector<FieldRequest>& fields, const CgParticles& particles) {
     ChannelLayout l;
+    const bool mass = needs_mass(fields);
     bool velocity = false;
     bool stress = false;
     bool energy = false;
@@ -61,8 +69,13 @@ ChannelLayout plan_channels(const std::vector<FieldRequest>& fields, const CgPar
             energy || f.field == Field::granular_temperature || f.field == Field::kinetic_pressure;
         if (f.field == Field::number_density && l.number == ChannelLayout::kNone) {
             l.number = take(l.count, 1);
-        } else if (f.field == Field::solid_fraction && l.volume == ChannelLayout::kNone) {
-            l.volume = take(l.count, 1);
+        } else if (f.field == Field::solid_fraction && l.volume == ChannelLayout::kNone &&
+                   l.volume_per_mass == 0.0) {
+            if (mass && particles.grain_density > 0.0) {
+                l.volume_per_mass = 1.0 / particles.grain_density;  // from the mass channel
+            } else {
+                l.volume = take(l.count, 1);
+            }
         } else if (f.field == Field::angular_velocity && l.spin == ChannelLayout::kNone) {
             if (particles.angular_velocity.size() != 3 * particles.count()) {
                 throw ValueError(
@@ -82,9 +95,6 @@ ChannelLayout plan_channels(const std::vector<FieldRequest>& fields, const CgPar
             l.means.push_back({take(l.count, components), components, a});
         }
     }
-    const bool mass = velocity || !l.means.empty() || l.spin != ChannelLayout::kNone ||
-                      std::any_of(fields.begin(), fields.end(),
-                                  [](const FieldRequest& f) { return f.field == Field::density; });
     if (mass) {
         l.mass = take(l.count, 1);
     }
@@ -215,7 +225,8 @@ void finish_voxel(const std::vector<FieldRequest>& fields, const ChannelLayout& 
                 out.values[voxel] = static_cast<float>(rho);
                 break;
             case Field::solid_fraction:
-                out.values[voxel] = static_cast<float>(sums[l.volume]);
+                out.values[voxel] = static_cast<float>(l.volume >= 0 ? sums[l.volume]
+                                                                     : rho * l.volume_per_mass);
                 break;
             case Field::momentum:
                 for (int a = 0; a < 3; ++a) {

@@ -28,6 +28,8 @@ struct ChannelLayout {
         std::size_t attribute = 0;  ///< index into CgParticles::attributes
     };
     std::vector<Mean> means;  ///< one per mean_attribute request, in request order
+    /// > 0 without a volume channel: Σ V φ = Σ m φ × this (CgParticles::grain_density).
+    double volume_per_mass = 0.0;
 };
 
 /// The channels `fields` need; throws ValueError when the particles lack what a field needs.

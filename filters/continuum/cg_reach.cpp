@@ -55,56 +55,44 @@ class LeafMarks {
     std::vector<std::uint8_t> marks_;
 };
 
-struct ParticleReach {
-    std::array<std::int32_t, 3> lo;  // voxel index range within the reach and the box
-    std::array<std::int32_t, 3> hi;
+// Along one axis, the leaves a particle reaches and the squared distance from it to the nearest
+// voxel centre of each within the reach. Left uninitialised beyond `count`: this is made per
+// particle.
+struct AxisLeaves {
+    static constexpr int kMax = 10;  // the reach spans at most 61 voxels: 9 leaves
+    std::int32_t first;
+    int count;
+    std::array<double, kMax> d2;
 };
 
-// False when the particle reaches no voxel of the box.
-bool reach_of(const float* x, const ReachSettings& s, ParticleReach& r) {
-    for (int a = 0; a < 3; ++a) {
-        const auto range = reach_range(x[a], s.reach, s.voxel_size, s.box_lo[a], s.box_hi[a]);
-        if (range[0] > range[1]) {
-            return false;
-        }
-        r.lo[a] = range[0];
-        r.hi[a] = range[1];
+// False when the particle reaches no voxel of the box along this axis.
+bool axis_leaves(double x, const ReachSettings& s, double inv_h, int a, AxisLeaves& out) {
+    const auto range = reach_range(x, s.reach, inv_h, s.box_lo[a], s.box_hi[a]);
+    if (range[0] > range[1]) {
+        return false;
+    }
+    out.first = leaf_of(range[0]);
+    out.count = leaf_of(range[1]) - out.first + 1;
+    const auto nearest = grid::nearest_index(x * inv_h);
+    for (int n = 0; n < out.count; ++n) {
+        const std::int32_t leaf = (out.first + n) * kLeafDim;
+        const auto t = std::clamp(nearest, std::max(range[0], leaf),
+                                  std::min(range[1], leaf + kLeafDim - 1));
+        const double d = t * s.voxel_size - x;
+        out.d2[static_cast<std::size_t>(n)] = d * d;
     }
     return true;
 }
 
-// Along one axis, the leaves of a particle's reach and the squared distance from it to the
-// nearest voxel centre of each (within the reach).
-struct AxisLeaves {
-    std::int32_t first = 0;
-    int count = 0;
-    std::array<double, 16> d2{};  // the reach spans at most 30 voxels: 5 leaves
-};
-
-AxisLeaves axis_leaves(double x, std::int32_t lo, std::int32_t hi, double h) {
-    AxisLeaves out;
-    out.first = leaf_of(lo);
-    out.count = leaf_of(hi) - out.first + 1;
-    const auto nearest = grid::nearest_index(x / h);
-    for (int n = 0; n < out.count; ++n) {
-        const std::int32_t leaf = (out.first + n) * kLeafDim;
-        const auto t = std::clamp(nearest, std::max(lo, leaf), std::min(hi, leaf + kLeafDim - 1));
-        const double d = t * h - x;
-        out.d2[static_cast<std::size_t>(n)] = d * d;
-    }
-    return out;
-}
-
 // Marks the leaves of one particle's reach that hold a voxel centre within it: the nearest
 // centre of a leaf's box is nearest along each axis separately.
-void mark_particle(const float* x, const ReachSettings& s, double r2, LeafMarks& marks) {
-    ParticleReach r{};
-    if (!reach_of(x, s, r)) {
-        return;
-    }
-    std::array<AxisLeaves, 3> axes;
+void mark_particle(const float* x, const ReachSettings& s, double inv_h, double r2,
+                   LeafMarks& marks) {
+    std::array<AxisLeaves, 3> axes;  // NOLINT(cppcoreguidelines-pro-type-member-init): filled
     for (int a = 0; a < 3; ++a) {
-        axes[a] = axis_leaves(x[a], r.lo[a], r.hi[a], s.voxel_size);
+        if (!axis_leaves(x[a], s, inv_h, a, axes[a])) {
+            return;
+        }
     }
     for (int i = 0; i < axes[0].count; ++i) {
         for (int j = 0; j < axes[1].count; ++j) {
@@ -134,8 +122,9 @@ void cell_leaves(std::span<const float> xyz, std::uint32_t first, std::uint32_t 
     }
     LeafMarks marks(lo, hi);
     const double r2 = s.reach * s.reach * (1.0 + 1e-9);
+    const double inv_h = 1.0 / s.voxel_size;
     for (auto k = first; k < last; ++k) {
-        mark_particle(&xyz[3 * static_cast<std::size_t>(k)], s, r2, marks);
+        mark_particle(&xyz[3 * static_cast<std::size_t>(k)], s, inv_h, r2, marks);
     }
     marks.append_to(out);
 }

@@ -23,11 +23,12 @@ struct ReachSettings {
 };
 
 /// The voxel indices t along one axis with |tH − x| ≤ C·W, clipped to [lo, hi] (empty when
-/// first > last). Every user of a particle's reach takes it from here, so that they agree.
-[[nodiscard]] inline std::array<std::int32_t, 2> reach_range(double x, double reach, double h,
+/// first > last), given 1/H (a multiply: this is taken per particle and block). Every user of a
+/// particle's reach takes it from here, so that they agree.
+[[nodiscard]] inline std::array<std::int32_t, 2> reach_range(double x, double reach, double inv_h,
                                                              std::int32_t lo, std::int32_t hi) {
-    return {std::max(grid::ceil_index((x - reach) / h), lo),
-            std::min(grid::floor_index((x + reach) / h), hi)};
+    return {std::max(grid::ceil_index((x - reach) * inv_h), lo),
+            std::min(grid::floor_index((x + reach) * inv_h), hi)};
 }
 
 /// The origins of the leaves reached by the particles at `xyz` (3 floats each), grouped by the

@@ -164,6 +164,7 @@ struct Gather {
     double inv_z = 0.0;         // 1/Z: every particle's weight factor, unless --conserve
     std::vector<double> scale;  // with --conserve: each particle's discrete renormalisation
     double h = 0.0;
+    double inv_h = 0.0;
     double reach = 0.0;
     double inv_two_w2 = 0.0;
     double gamma = 0.0;  // exp(−H²/W²)
@@ -204,7 +205,7 @@ void axis_weights(const Gather& g, double x, AxisWeights<N>& w) {
 bool block_ranges(const Gather& g, const float* x, const Coord& o,
                   std::array<AxisWeights<kBlockDim>, 3>& w) {
     for (int a = 0; a < 3; ++a) {
-        w[a].range = detail::reach_range(x[a], g.reach, g.h, std::max(o[a], g.box_lo[a]),
+        w[a].range = detail::reach_range(x[a], g.reach, g.inv_h, std::max(o[a], g.box_lo[a]),
                                  std::min(o[a] + kBlockDim - 1, g.box_hi[a]));
         if (w[a].range[0] > w[a].range[1]) {
             return false;
@@ -292,10 +293,9 @@ void deposit(const Gather& g, std::size_t i, const Coord& o, double* sums, Block
             mask.words[row >> 6] |= ((std::uint64_t{2} << (z1 - z0)) - 1) << ((row + z0) & 63);
             double* s = sums + static_cast<std::size_t>(row + z0) * channels;
             const double* p = pz.data() + static_cast<std::ptrdiff_t>(z0) * channels;
-            for (int t = 0; t <= z1 - z0; ++t) {
-                for (int c = 0; c < channels; ++c) {
-                    s[t * channels + c] += wxy * p[t * channels + c];
-                }
+            const int values = (z1 - z0 + 1) * channels;
+            for (int k = 0; k < values; ++k) {
+                s[k] += wxy * p[k];
             }
         }
     }
@@ -318,7 +318,7 @@ double discrete_weight(const Gather& g, std::size_t i) {
     std::array<AxisWeights<64>, 3> w;  // NOLINT(cppcoreguidelines-pro-type-member-init)
     for (int a = 0; a < 3; ++a) {
         const double x = g.sorted.position[3 * i + a];
-        w[a].range = detail::reach_range(x, g.reach, g.h, -kUnbounded, kUnbounded);
+        w[a].range = detail::reach_range(x, g.reach, g.inv_h, -kUnbounded, kUnbounded);
         if (w[a].range[1] - w[a].range[0] >= 64) {
             throw ValueError("the cut-off reaches more than 64 voxels: raise the voxel size");
         }
@@ -556,6 +556,7 @@ Gather prepare(const CgParticles& p, const detail::ChannelLayout& layout,
     g.particles = &p;
     g.layout = &layout;
     g.h = s.voxel_size;
+    g.inv_h = 1.0 / g.h;
     g.reach = s.kernel.reach();
     g.inv_two_w2 = 0.5 / (s.kernel.width * s.kernel.width);
     g.gamma = std::exp(-2.0 * g.h * g.h * g.inv_two_w2);

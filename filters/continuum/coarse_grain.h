@@ -62,6 +62,9 @@ struct CgParticles {
         std::span<const float> values;
     };
     std::vector<Attribute> attributes;  ///< for mean:ATTR, by name
+    /// > 0 when every mass is this density (kg/m³) times the sphere's volume (a store without
+    /// masses): Σ V φ is then Σ m φ over it, and the sums need one channel fewer.
+    double grain_density = 0.0;
     [[nodiscard]] std::size_t count() const { return radius.size(); }
 };
 

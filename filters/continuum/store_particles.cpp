@@ -117,6 +117,7 @@ void load_cg_step(const store::Store& store, std::size_t step,
     p.position = out.step.position;
     p.radius = out.radius;
     p.mass = out.mass;
+    p.grain_density = out.mass_from_density ? options.particle_density : 0.0;
     if (r.velocity) {
         p.velocity = column(store, out, r.names, *r.velocity, 3);
     }

@@ -192,6 +192,34 @@ TEST(CoarseGrain, EqualsABruteForceEvaluationAtRandomVoxels) {
     EXPECT_GT(active, 100);
 }
 
+// Masses that are one density times the volumes give the solid fraction from the mass sums
+// (one channel fewer): the same values as the brute force's Σ V φ.
+TEST(CoarseGrain, AUniformGrainDensityGivesTheSolidFractionFromTheMassSums) {
+    const auto ps = rough_cloud(2000, 5);
+    const auto o = own(ps);
+    auto view = o.view();
+    view.grain_density = 2500.0;
+    const CoarseGrainSettings s{.voxel_size = 0.002,
+                                .kernel = {.width = 0.002, .cutoff = 3.0},
+                                .conserve = false,
+                                .box = std::nullopt};
+    const auto grids = coarse_grain(view, parse_fields("solid_fraction,density"), s);
+    std::mt19937 rng(9);
+    std::uniform_int_distribution<int> pick(-15, 25);
+    int active = 0;
+    for (int trial = 0; trial < 300; ++trial) {
+        const grid::Coord v{pick(rng), pick(rng), pick(rng) / 2};
+        const auto want = brute_force(ps, s.kernel, centre(v, s.voxel_size));
+        ASSERT_EQ(grids[0].active(v[0], v[1], v[2]), want.active);
+        if (want.active) {
+            ++active;
+            expect_close(grids[0].voxel(v[0], v[1], v[2]), want.nu, 0.0, "nu");
+            expect_close(grids[1].voxel(v[0], v[1], v[2]), want.rho, 0.0, "rho");
+        }
+    }
+    EXPECT_GT(active, 50);
+}
+
 double total(const grid::VoxelGrid& g) {
     double sum = 0.0;
     for (const float v : g.values)

@@ -93,6 +93,7 @@ Options parse(int argc, char** argv) {
 struct GridCase {
     std::string name;
     std::vector<std::string> args;
+    bool one_cpu = false;  // pinned to one CPU: TBB runs one thread
 };
 
 std::vector<std::string> grid_args(double voxel, double width) {
@@ -137,7 +138,7 @@ CliRun grid_cli(const Options& o, const fs::path& store, const GridCase& c) {
         const auto args =
             with({"grid", store.string(), "-o", (out / "grid.vdb").string(), "--json"}, c.args);
         run.usage = run_measured(o.launcher.string(), o.granary.string(), args, o.dir / "grid.json",
-                                 o.dir / "usage.txt");
+                                 o.dir / "usage.txt", c.one_cpu);
         if (r > 0) {
             wall.push_back(run.usage.wall);
             cpu.push_back(run.usage.cpu);
@@ -326,6 +327,11 @@ void cpu_table(const Options& o, const fs::path& store, const CliRun& coarse) {
     fmt::print("| --- | ---: | ---: | ---: | ---: | ---: | ---: |\n");
     print_cpu_row("10 mm voxels, W = 10 mm, the whole box (the table above)", coarse,
                   coarse.usage.cpu);
+    // MercuryCG's figure is one thread's: the same run on one CPU, like for like.
+    const auto one =
+        grid_cli(o, store, {"one thread", cpu_case_args({"", kVoxel, kWidth, 1.0}), true});
+    print_cpu_row("10 mm voxels, W = 10 mm, the whole box, one thread (pinned to one CPU)", one,
+                  one.usage.cpu);
     for (const auto& c : cases) {
         const auto r = grid_cli(o, store, {c.name, cpu_case_args(c)});
         print_cpu_row(fmt::format("{}, --box: a {:g} m cube in the middle (scaled x{:.0f})", c.name,

@@ -28,13 +28,17 @@ struct ProcessUsage {
 };
 
 /// Runs `program args...` through `launcher` (grid_rss_launcher) with its standard output
-/// written to `stdout_file`, its report to `report_file`, and waits for it. Throws
-/// std::runtime_error when it cannot start or exits non-zero.
+/// written to `stdout_file`, its report to `report_file`, and waits for it; `one_cpu` pins it to
+/// one CPU. Throws std::runtime_error when it cannot start or exits non-zero.
 inline ProcessUsage run_measured(const std::string& launcher, const std::string& program,
                                  const std::vector<std::string>& args,
                                  const std::filesystem::path& stdout_file,
-                                 const std::filesystem::path& report_file) {
-    std::vector<std::string> words = {launcher, report_file.string(), program};
+                                 const std::filesystem::path& report_file, bool one_cpu = false) {
+    std::vector<std::string> words = {launcher};
+    if (one_cpu) {
+        words.emplace_back("--one-cpu");
+    }
+    words.insert(words.end(), {report_file.string(), program});
     words.insert(words.end(), args.begin(), args.end());
     std::vector<char*> argv;
     for (auto& w : words) {
@@ -56,7 +60,7 @@ inline ProcessUsage run_measured(const std::string& launcher, const std::string&
     int status = 0;
     if (waitpid(pid, &status, 0) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
         std::string line;
-        for (std::size_t i = 2; i < words.size(); ++i) {
+        for (std::size_t i = one_cpu ? 3 : 2; i < words.size(); ++i) {
             line += words[i] + " ";
         }
         throw std::runtime_error(line + "failed");

@@ -225,8 +225,8 @@ void finish_voxel(const std::vector<FieldRequest>& fields, const ChannelLayout& 
                 out.values[voxel] = static_cast<float>(rho);
                 break;
             case Field::solid_fraction:
-                out.values[voxel] = static_cast<float>(l.volume >= 0 ? sums[l.volume]
-                                                                     : rho * l.volume_per_mass);
+                out.values[voxel] =
+                    static_cast<float>(l.volume >= 0 ? sums[l.volume] : rho * l.volume_per_mass);
                 break;
             case Field::momentum:
                 for (int a = 0; a < 3; ++a) {

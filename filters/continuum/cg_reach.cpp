@@ -76,8 +76,8 @@ bool axis_leaves(double x, const ReachSettings& s, double inv_h, int a, AxisLeav
     const auto nearest = grid::nearest_index(x * inv_h);
     for (int n = 0; n < out.count; ++n) {
         const std::int32_t leaf = (out.first + n) * kLeafDim;
-        const auto t = std::clamp(nearest, std::max(range[0], leaf),
-                                  std::min(range[1], leaf + kLeafDim - 1));
+        const auto t =
+            std::clamp(nearest, std::max(range[0], leaf), std::min(range[1], leaf + kLeafDim - 1));
         const double d = t * s.voxel_size - x;
         out.d2[static_cast<std::size_t>(n)] = d * d;
     }

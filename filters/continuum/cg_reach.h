@@ -16,9 +16,9 @@
 namespace granary::continuum::detail {
 
 struct ReachSettings {
-    double voxel_size = 0.0;                 ///< H: voxel centres at index × H
-    double reach = 0.0;                      ///< C·W
-    std::array<std::int32_t, 3> box_lo{};    ///< the voxel index box kept (inclusive)
+    double voxel_size = 0.0;               ///< H: voxel centres at index × H
+    double reach = 0.0;                    ///< C·W
+    std::array<std::int32_t, 3> box_lo{};  ///< the voxel index box kept (inclusive)
     std::array<std::int32_t, 3> box_hi{};
 };
 

@@ -206,7 +206,7 @@ bool block_ranges(const Gather& g, const float* x, const Coord& o,
                   std::array<AxisWeights<kBlockDim>, 3>& w) {
     for (int a = 0; a < 3; ++a) {
         w[a].range = detail::reach_range(x[a], g.reach, g.inv_h, std::max(o[a], g.box_lo[a]),
-                                 std::min(o[a] + kBlockDim - 1, g.box_hi[a]));
+                                         std::min(o[a] + kBlockDim - 1, g.box_hi[a]));
         if (w[a].range[0] > w[a].range[1]) {
             return false;
         }

@@ -155,14 +155,15 @@ std::uint64_t cell_key(const Coord& o) {
 
 // What every block's gather reads: the particles, their channels and weights, the cells.
 struct Gather {
-    // Every per-particle array here is in cell order (the order of the particle cells), so
-    // that a block's scan of the cells around it reads memory in sequence.
+    // The positions are copied in cell order (the order of the particle cells), so that a
+    // block's scan of the cells around it reads them in sequence. The rest is read through
+    // `order` for the particles that reach the block only: a store's rows are in Morton order,
+    // so those reads stay local, and copies of them would be fresh memory to fault in.
     const CgParticles* particles = nullptr;  // as given
     const detail::ChannelLayout* layout = nullptr;
-    std::vector<std::vector<float>> columns;  // the given arrays the layout reads, permuted
-    CgParticles sorted;                       // views of `columns`
-    double inv_z = 0.0;         // 1/Z: every particle's weight factor, unless --conserve
-    std::vector<double> scale;  // with --conserve: each particle's discrete renormalisation
+    std::vector<float> position;  // x y z per particle, in cell order
+    double inv_z = 0.0;           // 1/Z: every particle's weight factor, unless --conserve
+    std::vector<double> scale;    // with --conserve: each particle's discrete renormalisation
     double h = 0.0;
     double inv_h = 0.0;
     double reach = 0.0;
@@ -255,7 +256,7 @@ class AxisRuns {
 template <int C>
 void deposit(const Gather& g, std::size_t i, const Coord& o, double* sums, BlockMask& mask) {
     std::array<AxisWeights<kBlockDim>, 3> w;  // NOLINT(cppcoreguidelines-pro-type-member-init)
-    const float* x = &g.sorted.position[3 * i];
+    const float* x = &g.position[3 * i];
     if (!block_ranges(g, x, o, w)) {
         return;
     }
@@ -266,7 +267,7 @@ void deposit(const Gather& g, std::size_t i, const Coord& o, double* sums, Block
     const double particle_scale = g.scale.empty() ? g.inv_z : g.scale[i];
     const double r2 = g.reach * g.reach;
     std::array<double, detail::ChannelLayout::kMaxChannels> q;  // NOLINT: filled next
-    detail::channel_row(*g.layout, g.sorted, i, q.data());
+    detail::channel_row(*g.layout, *g.particles, g.order[i], q.data());
     // The channels times each z factor, voxel after voxel as the sums hold them: a row's run
     // is then one multiply-add over contiguous values.
     const int nz = w[2].range[1] - w[2].range[0];
@@ -317,7 +318,7 @@ double discrete_weight(const Gather& g, std::size_t i) {
     constexpr std::int32_t kUnbounded = std::numeric_limits<std::int32_t>::max() / 2;
     std::array<AxisWeights<64>, 3> w;  // NOLINT(cppcoreguidelines-pro-type-member-init)
     for (int a = 0; a < 3; ++a) {
-        const double x = g.sorted.position[3 * i + a];
+        const double x = g.position[3 * i + a];
         w[a].range = detail::reach_range(x, g.reach, g.inv_h, -kUnbounded, kUnbounded);
         if (w[a].range[1] - w[a].range[0] >= 64) {
             throw ValueError("the cut-off reaches more than 64 voxels: raise the voxel size");
@@ -406,7 +407,7 @@ ReachedBlocks reached_blocks(const Gather& g) {
     }
     ReachedBlocks out;
     out.leaves = detail::reached_leaves(
-        g.sorted.position, cells,
+        g.position, cells,
         {.voxel_size = g.h, .reach = g.reach, .box_lo = g.box_lo, .box_hi = g.box_hi});
     for (std::size_t n = 0; n < out.leaves.size(); ++n) {
         const auto& l = out.leaves[n];
@@ -438,7 +439,7 @@ void gather_block(const Gather& g, const Coord& o, std::vector<double>& sums, Bl
     mask = BlockMask{};
     const DepositFn add = deposit_for(g.layout->count);
     const auto window = reach_window(g, o);
-    const float* x = g.sorted.position.data();
+    const float* x = g.position.data();
     const int l = g.reach_blocks;
     for (int dx = -l; dx <= l; ++dx) {
         for (int dy = -l; dy <= l; ++dy) {
@@ -510,44 +511,15 @@ void check_settings(const CgParticles& p, const CoarseGrainSettings& s) {
     }
 }
 
-// `values` (components per particle) in cell order.
-std::span<const float> permute(Gather& g, std::span<const float> values, int components) {
-    if (values.empty()) {
-        return {};
-    }
-    const auto c = static_cast<std::size_t>(components);
-    auto& out = g.columns.emplace_back();
-    resize_large(out, g.order.size() * c);
+// The positions in cell order.
+void sort_positions(Gather& g) {
+    const auto& xyz = g.particles->position;
+    resize_large(g.position, 3 * g.order.size());
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, g.order.size(), 4096), [&](const auto& r) {
         for (std::size_t k = r.begin(); k < r.end(); ++k) {
-            std::copy_n(&values[g.order[k] * c], c, &out[k * c]);
+            std::copy_n(&xyz[3 * std::size_t{g.order[k]}], 3, &g.position[3 * k]);
         }
     });
-    return out;
-}
-
-// The particle arrays the channels read, in cell order; the others stay empty.
-void sort_particles(Gather& g) {
-    const auto& p = *g.particles;
-    const auto& l = *g.layout;
-    g.columns.reserve(6 + p.attributes.size());  // views stay valid: no reallocation
-    g.sorted.position = permute(g, p.position, 3);
-    g.sorted.radius = permute(g, p.radius, 1);
-    g.sorted.mass = permute(g, p.mass, 1);
-    if (l.momentum >= 0) {
-        g.sorted.velocity = permute(g, p.velocity, 3);
-    }
-    if (l.spin >= 0) {
-        g.sorted.angular_velocity = permute(g, p.angular_velocity, 3);
-    }
-    for (const auto& a : p.attributes) {
-        const bool used = std::any_of(l.means.begin(), l.means.end(), [&](const auto& m) {
-            return &p.attributes[m.attribute] == &a;
-        });
-        g.sorted.attributes.push_back(
-            {a.name, a.components,
-             used ? permute(g, a.values, a.components) : std::span<const float>{}});
-    }
 }
 
 Gather prepare(const CgParticles& p, const detail::ChannelLayout& layout,
@@ -563,7 +535,7 @@ Gather prepare(const CgParticles& p, const detail::ChannelLayout& layout,
     g.reach_blocks = static_cast<int>(std::ceil((std::ceil(g.reach / g.h) + 1.0) / kBlockDim));
     set_box(g, s);
     bin_particles(g);
-    sort_particles(g);
+    sort_positions(g);
     g.inv_z = 1.0 / s.kernel.normalisation();
     if (s.conserve) {
         resize_large(g.scale, p.count());

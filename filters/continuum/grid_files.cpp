@@ -179,9 +179,12 @@ std::vector<GridFileSummary> write_grid_files(const store::Store& store,
             with_context(
                 fmt::format("coarse-graining step {} of '{}'", s, store.path().string()), [&] {
                     Stopwatch clock;
+                    const bool help =
+                        decoded_help(store, s, read_after(store, request, k, s, f.last_step));
+                    store.keep_decoded(help);
                     load_cg_step(store, s, request.fields, read, loaded);
-                    if (!decoded_help(store, s, read_after(store, request, k, s, f.last_step))) {
-                        store.release_decoded();
+                    if (!help) {
+                        store.release_decoded();  // what an earlier read kept
                     }
                     f.read_seconds += clock.lap();
                     window.add(coarse_grain(loaded.particles, request.fields, request.settings),

@@ -48,6 +48,12 @@ std::span<const float> BrickColumns::at(std::size_t a, std::uint32_t step) {
     return c.now;
 }
 
+void BrickColumns::release() {
+    for (auto& c : columns_) {
+        c = Column{};
+    }
+}
+
 Prediction BrickColumns::prediction_for(std::size_t a, std::uint32_t step,
                                         const PredictedHeader& header, std::uint64_t offset) {
     Prediction p;

@@ -25,6 +25,8 @@ class BrickColumns {
     /// Attribute `a`'s values (rows × components) at `step` of the chunk. Valid until the next
     /// call. Throws FormatError for a missing, damaged or inconsistent block.
     [[nodiscard]] std::span<const float> at(std::size_t a, std::uint32_t step);
+    /// Frees every column's values: the next at() decodes from the chunk's first step.
+    void release();
 
   private:
     struct Column {

@@ -180,7 +180,8 @@ Store::Store(Store&& o) noexcept
       manifest_(std::move(o.manifest_)),
       chunks_(std::move(o.chunks_)),
       last_index_(std::move(o.last_index_)),
-      last_columns_(std::move(o.last_columns_)) {}
+      last_columns_(std::move(o.last_columns_)),
+      keep_decoded_(o.keep_decoded_.load()) {}
 
 Store& Store::operator=(Store&& o) noexcept {
     path_ = std::move(o.path_);
@@ -188,6 +189,7 @@ Store& Store::operator=(Store&& o) noexcept {
     chunks_ = std::move(o.chunks_);
     last_index_ = std::move(o.last_index_);
     last_columns_ = std::move(o.last_columns_);
+    keep_decoded_.store(o.keep_decoded_.load());
     return *this;
 }
 
@@ -275,6 +277,10 @@ void Store::release_decoded() const {
         std::lock_guard lock(mutex_);
         dropped = std::move(last_columns_);
     }
+}
+
+void Store::keep_decoded(bool keep) const {
+    keep_decoded_.store(keep, std::memory_order_relaxed);
 }
 
 void Store::read_column(ColumnCache& cache, std::size_t attribute, std::uint32_t step,
@@ -422,6 +428,11 @@ void Store::read_step_into(std::size_t step, const std::vector<std::string>& att
                                  R * static_cast<std::size_t>(columns[a + 1]->components));
                 }
                 const std::size_t jobs_per_brick = columns.size() + 1;
+                // Without keeping, a brick's columns go once all of them are taken (a
+                // position's decode reads the velocity's of the same brick).
+                const bool drop =
+                    !keep_decoded_.load(std::memory_order_relaxed) && !cache->bricks.empty();
+                std::vector<std::atomic<std::size_t>> taken(drop ? bricks : 0);
                 tbb::parallel_for(std::size_t{0}, bricks * jobs_per_brick, [&](std::size_t job) {
                     const std::size_t b = job / jobs_per_brick;
                     if (job % jobs_per_brick == columns.size()) {
@@ -444,6 +455,11 @@ void Store::read_step_into(std::size_t step, const std::vector<std::string>& att
                     auto& out = a == 0 ? p.position : p.attributes[a - 1];
                     read_column(*cache, attribute_index[a], si, static_cast<std::uint32_t>(b),
                                 std::span<float>(out.data() + first, n));
+                    if (drop && taken[b].fetch_add(1) + 1 == columns.size()) {
+                        auto& brick = *cache->bricks[b];
+                        std::lock_guard lock(brick.mutex);
+                        brick.columns.release();
+                    }
                 });
                 if (R != info.particles) {
                     throw FormatError(

@@ -7,6 +7,7 @@
 // steps stay readable.
 
 #include <array>
+#include <atomic>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -67,6 +68,11 @@ class Store {
     /// steps decode one from the other): their memory goes back to the heap for other work,
     /// and a later read of the chunk decodes again from its first step.
     void release_decoded() const;
+    /// Whether read_step_into keeps a predicted chunk's decoded columns for a later read of the
+    /// same chunk (the default: a chunk's steps read in order decode each block once). Off, a
+    /// read drops each brick's columns as soon as it has taken them, so a one-off read holds
+    /// one brick's decoding per thread instead of the whole chunk's.
+    void keep_decoded(bool keep) const;
     /// The parts at `step` (coordinates, elements, variables), empty without parts.
     [[nodiscard]] std::vector<PartStep> read_parts(std::size_t step) const;
 
@@ -96,6 +102,7 @@ class Store {
     mutable std::vector<std::pair<std::size_t, std::shared_ptr<const ChunkReader>>> chunks_;
     mutable std::pair<std::size_t, std::shared_ptr<const ChunkIndex>> last_index_;
     mutable std::shared_ptr<ColumnCache> last_columns_;
+    mutable std::atomic<bool> keep_decoded_{true};
 };
 
 }  // namespace granary::store

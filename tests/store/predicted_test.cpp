@@ -224,6 +224,61 @@ TEST(ChunkBuilder, ParticlesAppearingLaterReadBackExactlyInAnyOrderOfSteps) {
     }
 }
 
+// Every particle at every step (each step read straight into the output), positions moving
+// with their velocities, so the trapezoid predicts them from the velocity's chain.
+std::vector<StepContent> steady_run(std::size_t steps) {
+    std::vector<StepContent> run;
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    std::vector<float> x(3 * 300);
+    for (auto& v : x) {
+        v = u(rng);
+    }
+    for (std::size_t s = 0; s < steps; ++s) {
+        StepContent c;
+        c.particles.time = 0.01 * static_cast<double>(s);
+        c.particles.attributes.resize(2);
+        for (std::uint64_t i = 0; i < 300; ++i) {
+            c.particles.ids.push_back(i + 1);
+            for (int a = 0; a < 3; ++a) {
+                const float v = 0.5f * u(rng);
+                x[3 * i + a] += 0.01f * v;
+                c.particles.position.push_back(x[3 * i + a]);
+                c.particles.attributes[0].push_back(v);
+            }
+            c.particles.attributes[1].push_back(0.001f * static_cast<float>(1 + i % 3));
+        }
+        run.push_back(std::move(c));
+    }
+    return run;
+}
+
+// A read that does not keep the decoded columns drops each brick's as soon as it has taken
+// them: every step still reads back exactly, in any order and mixed with reads that keep.
+TEST(ChunkBuilder, ReadsThatDoNotKeepTheDecodedColumnsReadBackExactly) {
+    const auto dir = granary::testing::scratch_path("predicted-no-keep");
+    const auto run = steady_run(12);
+    for (const auto codec : {Codec::predicted_pack, Codec::predicted_zstd}) {
+        const auto path = write_store(dir / std::string(codec_name(codec)), run, codec);
+        const auto store = Store::open(path);
+        store.keep_decoded(false);
+        for (std::size_t s = 0; s < run.size(); ++s) {
+            expect_step(store, run, s);
+        }
+        for (const std::size_t s : {9, 3, 4, 11, 0, 7}) {
+            expect_step(store, run, s);
+        }
+        store.keep_decoded(true);
+        expect_step(store, run, 6);
+        store.keep_decoded(false);
+        expect_step(store, run, 8);  // on from what the keeping read left
+        store.keep_decoded(true);
+        expect_step(store, run, 7);  // the dropped chain decoded again
+        store.release_decoded();
+        expect_step(store, run, 9);
+    }
+}
+
 TEST(ChunkBuilder, APositionPrecisionKeepsEveryPositionWithinItAndEverythingElseExact) {
     const auto dir = granary::testing::scratch_path("predicted-precision");
     const auto run = run_with_newcomers(12);

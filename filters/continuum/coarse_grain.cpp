@@ -27,7 +27,6 @@ namespace granary::continuum {
 namespace {
 
 using grid::Coord;
-using grid::kLeafDim;
 using grid::kLeafVoxels;
 
 constexpr int kBlockLog2 = grid::kLeafLog2 + 1;

@@ -373,6 +373,62 @@ ParticleStep Store::read_step(std::size_t step, const std::vector<std::string>& 
     return p;
 }
 
+// What one step's read needs of its chunk: sizes, the spatial index's choice of bricks, the
+// columns asked for (position first) and where the manifest has them.
+struct Store::StepRead {
+    std::size_t step = 0;
+    const StepInfo* info = nullptr;
+    std::shared_ptr<const ChunkReader> reader;
+    std::size_t rows = 0;        // R: the chunk's rows
+    std::size_t brick_rows = 0;  // B
+    std::size_t bricks = 0;
+    std::vector<std::uint8_t> presence;  // empty: every row present
+    std::vector<std::size_t> chosen;     // bricks with particles (meeting the box)
+    std::vector<const AttributeInfo*> columns;
+    std::vector<std::size_t> attribute_index;
+    std::shared_ptr<ColumnCache> cache;
+    [[nodiscard]] std::size_t rows_of(std::size_t b) const {
+        return std::min(rows, (b + 1) * brick_rows) - b * brick_rows;
+    }
+};
+
+Store::StepRead Store::plan_step_read(std::size_t step, const std::vector<std::string>& names,
+                                      const std::optional<Box>& box) const {
+    StepRead r;
+    r.step = step;
+    r.info = &manifest_.steps[step];
+    r.reader = chunk(r.info->chunk);
+    const auto& c = *r.reader;
+    r.rows = manifest_.chunks[r.info->chunk].rows;
+    r.brick_rows = manifest_.brick_rows;
+    r.bricks = (r.rows + r.brick_rows - 1) / r.brick_rows;
+    const auto si = r.info->index;
+    r.presence = read_presence(c, si, r.rows);
+    const auto counts =
+        c.read_values<std::uint32_t>(entry(c, {BlockKind::brick_counts, si, 0, ""}, step));
+    std::vector<float> bounds;
+    if (box) {
+        bounds = c.read_values<float>(entry(c, {BlockKind::brick_bounds, si, 0, ""}, step));
+    }
+    if (counts.size() != r.bricks || (box && bounds.size() != 6 * r.bricks)) {
+        throw FormatError(
+            c.path().string(), std::nullopt, std::nullopt,
+            fmt::format("step {}: the spatial index does not match {} bricks", step, r.bricks));
+    }
+    for (std::size_t b = 0; b < r.bricks; ++b) {
+        if (counts[b] > 0 && (!box || meets(bounds.data() + 6 * b, *box))) {
+            r.chosen.push_back(b);
+        }
+    }
+    r.columns = {&manifest_.attributes[0]};
+    for (const auto& n : names) {
+        r.columns.push_back(manifest_.attribute(n));
+    }
+    r.attribute_index = indices_of(r.columns, manifest_);
+    r.cache = column_cache(r.info->chunk, r.reader);
+    return r;
+}
+
 void Store::read_step_into(std::size_t step, const std::vector<std::string>& attributes,
                            const std::optional<Box>& box, ParticleStep& p) const {
     if (step >= manifest_.steps.size()) {
@@ -384,162 +440,139 @@ void Store::read_step_into(std::size_t step, const std::vector<std::string>& att
     with_context(
         fmt::format("reading step {} (t = {}) of store '{}'", step, info.time, path_.string()),
         [&] {
-            const auto c_reader = chunk(info.chunk);
-            const auto& c = *c_reader;
-            const std::size_t R = manifest_.chunks[info.chunk].rows;
-            const std::size_t B = manifest_.brick_rows;
-            const std::size_t bricks = (R + B - 1) / B;
-            const auto si = info.index;
-            const auto presence = read_presence(c, si, R);
-            const auto counts =
-                c.read_values<std::uint32_t>(entry(c, {BlockKind::brick_counts, si, 0, ""}, step));
-            std::vector<float> bounds;
-            if (box) {
-                bounds = c.read_values<float>(entry(c, {BlockKind::brick_bounds, si, 0, ""}, step));
-            }
-            if (counts.size() != bricks || (box && bounds.size() != 6 * bricks)) {
-                throw FormatError(c.path().string(), std::nullopt, std::nullopt,
-                                  fmt::format("step {}: the spatial index does not match {} bricks",
-                                              step, bricks));
-            }
-            std::vector<std::size_t> chosen;
-            for (std::size_t b = 0; b < bricks; ++b) {
-                if (counts[b] > 0 && (!box || meets(bounds.data() + 6 * b, *box))) {
-                    chosen.push_back(b);
-                }
-            }
-            // Columns: position first, then the chosen attributes.
-            std::vector<const AttributeInfo*> columns = {&manifest_.attributes[0]};
-            for (const auto& n : names) {
-                columns.push_back(manifest_.attribute(n));
-            }
-            const auto attribute_index = indices_of(columns, manifest_);
-            const auto cache = column_cache(info.chunk, c_reader);
-            if (!box && presence.empty()) {
-                // Every row present and wanted: each block decodes straight into the output,
-                // the row IDs too (from the mapped chunk: no cached copy to copy again).
-                p.time = info.time;
-                // Huge pages: a fresh process faults these in at a tenth of copying speed.
-                resize_large(p.ids, R);
-                resize_large(p.position, 3 * R);
-                p.attributes.resize(names.size());
-                for (std::size_t a = 0; a < names.size(); ++a) {
-                    resize_large(p.attributes[a],
-                                 R * static_cast<std::size_t>(columns[a + 1]->components));
-                }
-                const std::size_t jobs_per_brick = columns.size() + 1;
-                // Without keeping, a brick's columns go once all of them are taken (a
-                // position's decode reads the velocity's of the same brick).
-                const bool drop =
-                    !keep_decoded_.load(std::memory_order_relaxed) && !cache->bricks.empty();
-                std::vector<std::atomic<std::size_t>> taken(drop ? bricks : 0);
-                tbb::parallel_for(std::size_t{0}, bricks * jobs_per_brick, [&](std::size_t job) {
-                    const std::size_t b = job / jobs_per_brick;
-                    if (job % jobs_per_brick == columns.size()) {
-                        const std::size_t n = std::min(R, (b + 1) * B) - b * B;
-                        const auto& e = entry(
-                            c, {BlockKind::row_ids, 0, static_cast<std::uint32_t>(b), ""}, step);
-                        if (e.values() != n) {
-                            throw FormatError(c.path().string(), std::nullopt, e.offset,
-                                              fmt::format("row ID block {} holds {} IDs, its "
-                                                          "brick {} rows",
-                                                          b, e.values(), n));
-                        }
-                        c.read(e, std::as_writable_bytes(std::span(p.ids).subspan(b * B, n)));
-                        return;
-                    }
-                    const std::size_t a = job % jobs_per_brick;
-                    const auto nc = static_cast<std::size_t>(columns[a]->components);
-                    const std::size_t first = b * B * nc;
-                    const std::size_t n = (std::min(R, (b + 1) * B) - b * B) * nc;
-                    auto& out = a == 0 ? p.position : p.attributes[a - 1];
-                    read_column(*cache, attribute_index[a], si, static_cast<std::uint32_t>(b),
-                                std::span<float>(out.data() + first, n));
-                    if (drop && taken[b].fetch_add(1) + 1 == columns.size()) {
-                        auto& brick = *cache->bricks[b];
-                        std::lock_guard lock(brick.mutex);
-                        brick.columns.release();
-                    }
-                });
-                if (R != info.particles) {
-                    throw FormatError(
-                        c.path().string(), std::nullopt, std::nullopt,
-                        fmt::format("step {} holds {} particles, the manifest lists {}", step, R,
-                                    info.particles));
-                }
-                return;
-            }
-            const auto index = row_ids(info.chunk);
-            // Per chosen brick: the rows kept (present, inside the box) and their values.
-            struct Piece {
-                std::vector<std::uint32_t> rows;
-                std::vector<std::vector<float>> values;
-            };
-            std::vector<Piece> pieces(chosen.size());
-            tbb::parallel_for(std::size_t{0}, chosen.size(), [&](std::size_t k) {
-                const std::size_t b = chosen[k];
-                const std::size_t first = b * B;
-                const std::size_t n = std::min(R, first + B) - first;
-                auto& piece = pieces[k];
-                std::vector<std::vector<float>> decoded(columns.size());
-                for (std::size_t a = 0; a < columns.size(); ++a) {
-                    const auto nc = static_cast<std::size_t>(columns[a]->components);
-                    decoded[a].resize(n * nc);
-                    read_column(*cache, attribute_index[a], si, static_cast<std::uint32_t>(b),
-                                decoded[a]);
-                }
-                for (std::size_t r = 0; r < n; ++r) {
-                    if ((presence.empty() || presence[first + r] != 0) &&
-                        (!box || inside(decoded[0].data() + 3 * r, *box))) {
-                        piece.rows.push_back(static_cast<std::uint32_t>(first + r));
-                    }
-                }
-                if (piece.rows.size() == n) {  // every row kept: the decoded blocks as they are
-                    piece.values = std::move(decoded);
-                    return;
-                }
-                piece.values.resize(columns.size());
-                for (std::size_t a = 0; a < columns.size(); ++a) {
-                    const auto nc = static_cast<std::size_t>(columns[a]->components);
-                    auto& out = piece.values[a];
-                    out.reserve(piece.rows.size() * nc);
-                    for (const auto r : piece.rows) {
-                        const auto* v = decoded[a].data() + (r - first) * nc;
-                        out.insert(out.end(), v, v + nc);
-                    }
-                }
-            });
+            const auto r = plan_step_read(step, names, box);
             p.time = info.time;
-            std::size_t total = 0;
-            for (const auto& piece : pieces) {
-                total += piece.rows.size();
-            }
-            p.ids.clear();
-            p.position.clear();
-            p.ids.reserve(total);
-            p.position.reserve(3 * total);
             p.attributes.resize(names.size());
-            for (std::size_t a = 0; a < names.size(); ++a) {
-                p.attributes[a].clear();
-                p.attributes[a].reserve(total *
-                                        static_cast<std::size_t>(columns[a + 1]->components));
-            }
-            for (auto& piece : pieces) {
-                for (const auto r : piece.rows) {
-                    p.ids.push_back(index->row_ids[r]);
-                }
-                p.position.insert(p.position.end(), piece.values[0].begin(), piece.values[0].end());
-                for (std::size_t a = 0; a < names.size(); ++a) {
-                    p.attributes[a].insert(p.attributes[a].end(), piece.values[a + 1].begin(),
-                                           piece.values[a + 1].end());
-                }
-            }
-            if (!box && total != info.particles) {
-                throw FormatError(c.path().string(), std::nullopt, std::nullopt,
-                                  fmt::format("step {} holds {} particles, the manifest lists {}",
-                                              step, total, info.particles));
+            if (!box && r.presence.empty()) {
+                read_every_row(r, p);
+            } else {
+                read_chosen_rows(r, box, p);
             }
         });
+}
+
+// Every row present and wanted: each block decodes straight into the output, the row IDs too.
+void Store::read_every_row(const StepRead& r, ParticleStep& p) const {
+    const auto& c = *r.reader;
+    const std::size_t R = r.rows;
+    const std::size_t B = r.brick_rows;
+    // Huge pages: a fresh process faults these in at a tenth of copying speed.
+    resize_large(p.ids, R);
+    resize_large(p.position, 3 * R);
+    for (std::size_t a = 0; a + 1 < r.columns.size(); ++a) {
+        resize_large(p.attributes[a], R * static_cast<std::size_t>(r.columns[a + 1]->components));
+    }
+    const std::size_t jobs_per_brick = r.columns.size() + 1;
+    // Without keeping, a brick's columns go once all of them are taken (a position's decode
+    // reads the velocity's of the same brick).
+    const bool drop = !keep_decoded_.load(std::memory_order_relaxed) && !r.cache->bricks.empty();
+    std::vector<std::atomic<std::size_t>> taken(drop ? r.bricks : 0);
+    tbb::parallel_for(std::size_t{0}, r.bricks * jobs_per_brick, [&](std::size_t job) {
+        const std::size_t b = job / jobs_per_brick;
+        const std::size_t n = r.rows_of(b);
+        if (job % jobs_per_brick == r.columns.size()) {
+            const auto& e =
+                entry(c, {BlockKind::row_ids, 0, static_cast<std::uint32_t>(b), ""}, r.step);
+            if (e.values() != n) {
+                throw FormatError(c.path().string(), std::nullopt, e.offset,
+                                  fmt::format("row ID block {} holds {} IDs, its brick {} rows", b,
+                                              e.values(), n));
+            }
+            c.read(e, std::as_writable_bytes(std::span(p.ids).subspan(b * B, n)));
+            return;
+        }
+        const std::size_t a = job % jobs_per_brick;
+        const auto nc = static_cast<std::size_t>(r.columns[a]->components);
+        auto& out = a == 0 ? p.position : p.attributes[a - 1];
+        read_column(*r.cache, r.attribute_index[a], r.info->index, static_cast<std::uint32_t>(b),
+                    std::span<float>(out.data() + b * B * nc, n * nc));
+        if (drop && taken[b].fetch_add(1) + 1 == r.columns.size()) {
+            auto& brick = *r.cache->bricks[b];
+            std::lock_guard lock(brick.mutex);
+            brick.columns.release();
+        }
+    });
+    if (R != r.info->particles) {
+        throw FormatError(c.path().string(), std::nullopt, std::nullopt,
+                          fmt::format("step {} holds {} particles, the manifest lists {}", r.step,
+                                      R, r.info->particles));
+    }
+}
+
+// Per chosen brick: the rows kept (present, inside the box) and their values.
+struct Store::BrickPiece {
+    std::vector<std::uint32_t> rows;
+    std::vector<std::vector<float>> values;
+};
+
+Store::BrickPiece Store::read_piece(const StepRead& r, std::size_t b,
+                                    const std::optional<Box>& box) const {
+    const std::size_t first = b * r.brick_rows;
+    const std::size_t n = r.rows_of(b);
+    BrickPiece piece;
+    std::vector<std::vector<float>> decoded(r.columns.size());
+    for (std::size_t a = 0; a < r.columns.size(); ++a) {
+        const auto nc = static_cast<std::size_t>(r.columns[a]->components);
+        decoded[a].resize(n * nc);
+        read_column(*r.cache, r.attribute_index[a], r.info->index, static_cast<std::uint32_t>(b),
+                    decoded[a]);
+    }
+    for (std::size_t k = 0; k < n; ++k) {
+        if ((r.presence.empty() || r.presence[first + k] != 0) &&
+            (!box || inside(decoded[0].data() + 3 * k, *box))) {
+            piece.rows.push_back(static_cast<std::uint32_t>(first + k));
+        }
+    }
+    if (piece.rows.size() == n) {  // every row kept: the decoded blocks as they are
+        piece.values = std::move(decoded);
+        return piece;
+    }
+    piece.values.resize(r.columns.size());
+    for (std::size_t a = 0; a < r.columns.size(); ++a) {
+        const auto nc = static_cast<std::size_t>(r.columns[a]->components);
+        auto& out = piece.values[a];
+        out.reserve(piece.rows.size() * nc);
+        for (const auto row : piece.rows) {
+            const auto* v = decoded[a].data() + (row - first) * nc;
+            out.insert(out.end(), v, v + nc);
+        }
+    }
+    return piece;
+}
+
+void Store::read_chosen_rows(const StepRead& r, const std::optional<Box>& box,
+                             ParticleStep& p) const {
+    const auto index = row_ids(r.info->chunk);
+    std::vector<BrickPiece> pieces(r.chosen.size());
+    tbb::parallel_for(std::size_t{0}, r.chosen.size(),
+                      [&](std::size_t k) { pieces[k] = read_piece(r, r.chosen[k], box); });
+    std::size_t total = 0;
+    for (const auto& piece : pieces) {
+        total += piece.rows.size();
+    }
+    p.ids.clear();
+    p.position.clear();
+    p.ids.reserve(total);
+    p.position.reserve(3 * total);
+    for (std::size_t a = 0; a < p.attributes.size(); ++a) {
+        p.attributes[a].clear();
+        p.attributes[a].reserve(total * static_cast<std::size_t>(r.columns[a + 1]->components));
+    }
+    for (auto& piece : pieces) {
+        for (const auto row : piece.rows) {
+            p.ids.push_back(index->row_ids[row]);
+        }
+        p.position.insert(p.position.end(), piece.values[0].begin(), piece.values[0].end());
+        for (std::size_t a = 0; a < p.attributes.size(); ++a) {
+            p.attributes[a].insert(p.attributes[a].end(), piece.values[a + 1].begin(),
+                                   piece.values[a + 1].end());
+        }
+    }
+    if (!box && total != r.info->particles) {
+        throw FormatError(r.reader->path().string(), std::nullopt, std::nullopt,
+                          fmt::format("step {} holds {} particles, the manifest lists {}", r.step,
+                                      total, r.info->particles));
+    }
 }
 
 Trajectories Store::read_trajectories(std::span<const std::uint64_t> ids, std::size_t first,

@@ -79,6 +79,8 @@ class Store {
   private:
     struct ChunkIndex;
     struct ColumnCache;
+    struct StepRead;
+    struct BrickPiece;
     Store() = default;
     /// The reader of chunk `number`; at most kOpenChunks stay open (one descriptor each).
     [[nodiscard]] std::shared_ptr<const ChunkReader> chunk(std::size_t number) const;
@@ -89,6 +91,16 @@ class Store {
     /// kept for the chunk read last, so that reading its steps in order decodes each block once.
     [[nodiscard]] std::shared_ptr<ColumnCache> column_cache(
         std::size_t number, const std::shared_ptr<const ChunkReader>& reader) const;
+    /// What reading `step` needs of its chunk (its bricks, the columns `names` and position).
+    [[nodiscard]] StepRead plan_step_read(std::size_t step, const std::vector<std::string>& names,
+                                          const std::optional<Box>& box) const;
+    /// Every row of the step: each block decodes straight into `p`.
+    void read_every_row(const StepRead& r, ParticleStep& p) const;
+    /// The rows present (and inside `box`) of the chosen bricks, gathered into `p`.
+    void read_chosen_rows(const StepRead& r, const std::optional<Box>& box, ParticleStep& p) const;
+    /// Brick `b`'s rows present (and inside `box`) and their values.
+    [[nodiscard]] BrickPiece read_piece(const StepRead& r, std::size_t b,
+                                        const std::optional<Box>& box) const;
     /// Column `attribute` (manifest index) of brick `brick` at step `step` of the cache's chunk
     /// into `out` (the brick's values): only the tuples of `rows` (ascending) when given.
     void read_column(ColumnCache& cache, std::size_t attribute, std::uint32_t step,

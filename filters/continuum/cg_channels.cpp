@@ -47,14 +47,14 @@ std::size_t find_attribute(const CgParticles& particles, const std::string& name
                     names.empty() ? "none" : fmt::format("{}", fmt::join(names, ", "))));
 }
 
-}  // namespace
-
 bool needs_mass(const std::vector<FieldRequest>& fields) {
     return std::any_of(fields.begin(), fields.end(), [](const FieldRequest& f) {
         return needs_velocity(f.field) || f.field == Field::mean_attribute ||
                f.field == Field::angular_velocity || f.field == Field::density;
     });
 }
+
+}  // namespace
 
 ChannelLayout plan_channels(const std::vector<FieldRequest>& fields, const CgParticles& particles) {
     ChannelLayout l;

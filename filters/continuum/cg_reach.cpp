@@ -14,8 +14,6 @@ using grid::Coord;
 using grid::kLeafDim;
 using grid::kLeafLog2;
 
-constexpr std::int32_t kBlockMask = ~((2 * kLeafDim) - 1);
-
 // Indices are far inside int32 (coarse_grain checks them), so the shift floors.
 std::int32_t leaf_of(std::int32_t v) {
     return v >> kLeafLog2;
@@ -114,11 +112,13 @@ void cell_leaves(std::span<const float> xyz, std::uint32_t first, std::uint32_t 
     const auto grow = static_cast<std::int32_t>(std::ceil(s.reach / s.voxel_size)) + 1;
     std::array<std::int32_t, 3> lo{};
     std::array<std::int32_t, 3> hi{};
+    const auto* x = &xyz[3 * static_cast<std::size_t>(first)];
+    const Coord block = block_origin(grid::nearest_index(x[0] / s.voxel_size),
+                                     grid::nearest_index(x[1] / s.voxel_size),
+                                     grid::nearest_index(x[2] / s.voxel_size));
     for (int a = 0; a < 3; ++a) {
-        const auto v = grid::nearest_index(xyz[3 * first + a] / s.voxel_size);
-        const std::int32_t block = v & kBlockMask;
-        lo[a] = leaf_of(std::max(block - grow, s.box_lo[a]));
-        hi[a] = leaf_of(std::min(block + 2 * kLeafDim - 1 + grow, s.box_hi[a]));
+        lo[a] = leaf_of(std::max(block[a] - grow, s.box_lo[a]));
+        hi[a] = leaf_of(std::min(block[a] + kBlockDim - 1 + grow, s.box_hi[a]));
     }
     LeafMarks marks(lo, hi);
     const double r2 = s.reach * s.reach * (1.0 + 1e-9);
@@ -130,8 +130,8 @@ void cell_leaves(std::span<const float> xyz, std::uint32_t first, std::uint32_t 
 }
 
 bool by_block_then_origin(const Coord& a, const Coord& b) {
-    const Coord ba{a[0] & kBlockMask, a[1] & kBlockMask, a[2] & kBlockMask};
-    const Coord bb{b[0] & kBlockMask, b[1] & kBlockMask, b[2] & kBlockMask};
+    const Coord ba = block_origin(a[0], a[1], a[2]);
+    const Coord bb = block_origin(b[0], b[1], b[2]);
     return ba != bb ? ba < bb : a < b;
 }
 

@@ -15,6 +15,17 @@
 
 namespace granary::continuum::detail {
 
+/// A block: 2³ output leaves (16³ voxels), the unit the coarse-graining bins particles into and
+/// gathers sums over.
+inline constexpr int kBlockLog2 = grid::kLeafLog2 + 1;
+inline constexpr int kBlockDim = 1 << kBlockLog2;  // voxels per block edge: two leaves
+
+/// The origin of the block that holds voxel (i, j, k).
+[[nodiscard]] constexpr grid::Coord block_origin(std::int32_t i, std::int32_t j, std::int32_t k) {
+    constexpr std::int32_t mask = ~(kBlockDim - 1);
+    return {i & mask, j & mask, k & mask};
+}
+
 struct ReachSettings {
     double voxel_size = 0.0;               ///< H: voxel centres at index × H
     double reach = 0.0;                    ///< C·W

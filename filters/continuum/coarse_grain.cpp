@@ -29,19 +29,15 @@ namespace {
 using grid::Coord;
 using grid::kLeafVoxels;
 
-constexpr int kBlockLog2 = grid::kLeafLog2 + 1;
-constexpr int kBlockDim = 1 << kBlockLog2;  // voxels per block edge: two leaves
+using detail::block_origin;
+using detail::kBlockDim;
+using detail::kBlockLog2;
 constexpr int kBlockVoxels = kBlockDim * kBlockDim * kBlockDim;
 
 // A voxel's offset in its block's sums, z fastest (as leaf_offset numbers a leaf).
 constexpr int block_offset(std::int32_t i, std::int32_t j, std::int32_t k) {
     constexpr std::int32_t m = kBlockDim - 1;
     return ((i & m) << (2 * kBlockLog2)) | ((j & m) << kBlockLog2) | (k & m);
-}
-
-constexpr Coord block_origin(std::int32_t i, std::int32_t j, std::int32_t k) {
-    constexpr std::int32_t mask = ~(kBlockDim - 1);
-    return {i & mask, j & mask, k & mask};
 }
 
 // The active voxels of a block: a row along z is 16 bits of one word.
